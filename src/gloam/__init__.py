@@ -1,0 +1,58 @@
+"""gloam: real-time rendering of the classic lighting techniques, headless on OpenGL.
+
+    >>> import gloam
+    >>> scene = gloam.load_scene("examples/reference.toml")
+    >>> image = gloam.render(scene)            # (H, W, 3) uint8, row 0 at the top
+"""
+
+from __future__ import annotations
+
+from .errors import GloamError, GLUnavailableError, OutputError, SceneError, ShaderCompileError
+from .renderer import Renderer
+from .scene import (
+    AmbientLight,
+    Camera,
+    DirectionalLight,
+    Material,
+    PointLight,
+    RenderSettings,
+    Scene,
+    SceneObject,
+    SpotLight,
+)
+from .scene_file import load_scene, scene_from_dict
+
+__version__ = "0.1.0"
+
+
+def render(scene, camera=None, *, width=None, height=None, samples=None, backend=None):
+    """Render a scene (a :class:`Scene` or a path to a scene file) once.
+
+    Returns an (H, W, 3) uint8 sRGB array, row 0 at the top. For many frames,
+    keep a :class:`Renderer` instead (it keeps its context and resources)."""
+    if not isinstance(scene, Scene):
+        scene = load_scene(scene)
+    with Renderer(backend) as r:
+        return r.render(scene, camera, width=width, height=height, samples=samples)
+
+
+__all__ = [
+    "AmbientLight",
+    "Camera",
+    "DirectionalLight",
+    "GLUnavailableError",
+    "GloamError",
+    "Material",
+    "OutputError",
+    "PointLight",
+    "RenderSettings",
+    "Renderer",
+    "Scene",
+    "SceneError",
+    "SceneObject",
+    "ShaderCompileError",
+    "SpotLight",
+    "load_scene",
+    "render",
+    "scene_from_dict",
+]

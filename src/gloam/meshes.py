@@ -1,0 +1,327 @@
+"""Mesh data: built-in primitives generated in numpy and files loaded with trimesh.
+
+Plain data, no GL. Every mesh becomes one or more :class:`MeshPart` (one per
+material in the file), each with float32 positions, normals and (optional) UVs
+and uint32 triangle indices, counter-clockwise seen from the front.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import SceneError
+
+
+@dataclass
+class MeshPart:
+    positions: np.ndarray  # (N, 3) float32
+    normals: np.ndarray  # (N, 3) float32, unit
+    indices: np.ndarray  # (M, 3) uint32
+    uvs: np.ndarray | None = None  # (N, 2) float32, v up (OpenGL)
+    #: from the file's material: linear diffuse factor and an sRGB texture (H, W, 4) uint8
+    diffuse_linear: tuple[float, float, float] | None = None
+    texture: np.ndarray | None = field(default=None, repr=False)
+    tangents: np.ndarray | None = None  # (N, 4) from the file, when present
+
+    @property
+    def triangle_count(self) -> int:
+        return int(len(self.indices))
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.positions.min(axis=0), self.positions.max(axis=0)
+
+
+def _part(pos, nrm, uv, idx) -> MeshPart:
+    return MeshPart(
+        positions=np.ascontiguousarray(pos, dtype=np.float32),
+        normals=np.ascontiguousarray(nrm, dtype=np.float32),
+        uvs=None if uv is None else np.ascontiguousarray(uv, dtype=np.float32),
+        indices=np.ascontiguousarray(idx, dtype=np.uint32),
+    )
+
+
+# --- primitives -----------------------------------------------------------------
+
+
+def plane(size: float = 1.0) -> MeshPart:
+    """Square in y = 0 centred at the origin, normal +Y; u along +X, v along -Z."""
+    h = size / 2.0
+    pos = [[-h, 0, h], [h, 0, h], [h, 0, -h], [-h, 0, -h]]
+    nrm = [[0, 1, 0]] * 4
+    uv = [[0, 0], [1, 0], [1, 1], [0, 1]]
+    return _part(pos, nrm, uv, [[0, 1, 2], [0, 2, 3]])
+
+
+def cube(size: float = 1.0) -> MeshPart:
+    """Axis-aligned cube centred at the origin, 24 vertices (flat faces), UVs per face."""
+    h = size / 2.0
+    pos, nrm, uv, idx = [], [], [], []
+    # each face: normal, and the (u, v) axes so that u x v = normal
+    faces = [
+        ((1, 0, 0), (0, 0, -1), (0, 1, 0)),
+        ((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
+        ((0, 1, 0), (1, 0, 0), (0, 0, -1)),
+        ((0, -1, 0), (1, 0, 0), (0, 0, 1)),
+        ((0, 0, 1), (1, 0, 0), (0, 1, 0)),
+        ((0, 0, -1), (-1, 0, 0), (0, 1, 0)),
+    ]
+    for n, u, v in faces:
+        n, u, v = np.array(n, float), np.array(u, float), np.array(v, float)
+        base = len(pos)
+        for su, sv in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+            pos.append((n + su * u + sv * v) * h)
+            nrm.append(n)
+            uv.append(((su + 1) / 2, (sv + 1) / 2))
+        idx += [[base, base + 1, base + 2], [base, base + 2, base + 3]]
+    return _part(pos, nrm, uv, idx)
+
+
+def _grid_indices(rows: int, cols: int) -> np.ndarray:
+    """Two CCW triangles per cell of a (rows+1) x (cols+1) vertex grid, row-major."""
+    r, c = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
+    a = (r * (cols + 1) + c).ravel()
+    b, d = a + 1, a + cols + 1
+    e = d + 1
+    return np.concatenate([np.stack([a, d, b], 1), np.stack([b, d, e], 1)])
+
+
+def sphere(radius: float = 0.5, segments: int = 32, rings: int = 16) -> MeshPart:
+    """UV sphere centred at the origin; u around +Y (from +X towards -Z), v from the bottom."""
+    v = np.linspace(0.0, 1.0, rings + 1)  # 0 = south pole
+    u = np.linspace(0.0, 1.0, segments + 1)
+    vv, uu = np.meshgrid(v, u, indexing="ij")
+    theta = (1.0 - vv) * math.pi  # polar angle from +Y
+    phi = uu * 2.0 * math.pi
+    n = np.stack([np.sin(theta) * np.cos(phi), np.cos(theta), -np.sin(theta) * np.sin(phi)], -1)
+    n = n.reshape(-1, 3)
+    uv = np.stack([uu, vv], -1).reshape(-1, 2)
+    idx = _grid_indices(rings, segments)
+    # rows go from the south pole up; _grid_indices winds CCW for +v upward
+    idx = idx[:, [0, 2, 1]]
+    return _part(n * radius, n, uv, _drop_degenerate(idx, n * radius))
+
+
+def _drop_degenerate(idx: np.ndarray, pos: np.ndarray) -> np.ndarray:
+    p = pos[idx]
+    area = np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+    return idx[area > 1e-12]
+
+
+def cylinder(radius: float = 0.5, height: float = 1.0, segments: int = 32) -> MeshPart:
+    """Capped cylinder along Y, centred at the origin."""
+    h = height / 2.0
+    phi = np.linspace(0.0, 2.0 * math.pi, segments + 1)
+    cs, sn = np.cos(phi), -np.sin(phi)
+    # side: two rings
+    side_pos = np.concatenate(
+        [
+            np.stack([cs * radius, np.full_like(cs, -h), sn * radius], 1),
+            np.stack([cs * radius, np.full_like(cs, h), sn * radius], 1),
+        ]
+    )
+    side_nrm = np.concatenate([np.stack([cs, 0 * cs, sn], 1)] * 2)
+    side_uv = np.concatenate(
+        [np.stack([phi / (2 * math.pi), 0 * cs], 1), np.stack([phi / (2 * math.pi), 0 * cs + 1], 1)]
+    )
+    side_idx = _grid_indices(1, segments)[:, [0, 2, 1]]
+    parts_pos, parts_nrm, parts_uv, parts_idx = [side_pos], [side_nrm], [side_uv], [side_idx]
+    base = len(side_pos)
+    for y, ny in ((h, 1.0), (-h, -1.0)):
+        ring = np.stack([cs * radius, np.full_like(cs, y), sn * radius], 1)
+        pos = np.concatenate([[[0.0, y, 0.0]], ring])
+        nrm = np.tile([0.0, ny, 0.0], (len(pos), 1))
+        uv = np.concatenate([[[0.5, 0.5]], np.stack([0.5 + cs / 2, 0.5 - sn / 2 * ny], 1)])
+        k = np.arange(segments)
+        tri = np.stack([np.zeros_like(k), k + 1, k + 2], 1)
+        if ny < 0:
+            tri = tri[:, [0, 2, 1]]
+        parts_pos.append(pos)
+        parts_nrm.append(nrm)
+        parts_uv.append(uv)
+        parts_idx.append(tri + base)
+        base += len(pos)
+    return _part(
+        np.concatenate(parts_pos),
+        np.concatenate(parts_nrm),
+        np.concatenate(parts_uv),
+        np.concatenate(parts_idx),
+    )
+
+
+def torus(radius: float = 1.0, tube: float = 0.25, segments: int = 48, rings: int = 16) -> MeshPart:
+    """Torus around the Y axis: ``radius`` to the tube's centre, ``tube`` its radius."""
+    u = np.linspace(0.0, 1.0, segments + 1)  # around Y
+    v = np.linspace(0.0, 1.0, rings + 1)  # around the tube
+    vv, uu = np.meshgrid(v, u, indexing="ij")
+    phi, psi = uu * 2 * math.pi, vv * 2 * math.pi
+    centre = np.stack([np.cos(phi), 0 * phi, -np.sin(phi)], -1)
+    n = centre * np.cos(psi)[..., None] + np.array([0, 1.0, 0]) * np.sin(psi)[..., None]
+    pos = centre * radius + n * tube
+    idx = _grid_indices(rings, segments)[:, [0, 2, 1]]
+    # v runs around the tube starting outward then upward: winding check below
+    pos, n = pos.reshape(-1, 3), n.reshape(-1, 3)
+    uv = np.stack([uu, vv], -1).reshape(-1, 2)
+    return _part(pos, n, uv, _orient_outward(idx, pos, n))
+
+
+def _orient_outward(idx: np.ndarray, pos: np.ndarray, nrm: np.ndarray) -> np.ndarray:
+    """Flip triangles whose winding disagrees with the vertex normals."""
+    p = pos[idx]
+    fn = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    wrong = np.einsum("ij,ij->i", fn, nrm[idx].sum(axis=1)) < 0
+    idx = idx.copy()
+    idx[wrong] = idx[wrong][:, [0, 2, 1]]
+    return idx
+
+
+def primitive(name: str, **params) -> MeshPart:
+    params = {k: v for k, v in params.items() if v is not None}
+    part = {"plane": plane, "cube": cube, "sphere": sphere, "cylinder": cylinder, "torus": torus}[
+        name
+    ](**params)
+    part.indices = _orient_outward(part.indices, part.positions, part.normals)
+    return part
+
+
+# --- normals --------------------------------------------------------------------
+
+
+def smooth_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """Area-weighted vertex normals, shared across vertices at the same position
+    (so UV seams, where a file splits vertices, do not show as creases)."""
+    pos = np.asarray(positions, dtype=np.float64)
+    _, inverse = np.unique(np.round(pos, 6), axis=0, return_inverse=True)
+    inverse = inverse.ravel()
+    p = pos[indices]
+    fn = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])  # length = 2 * area
+    acc = np.zeros((inverse.max() + 1, 3))
+    for k in range(3):
+        np.add.at(acc, inverse[indices[:, k]], fn)
+    n = acc[inverse]
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    return (n / np.where(length == 0, 1, length)).astype(np.float32)
+
+
+def flatten(part: MeshPart) -> MeshPart:
+    """Un-share vertices and give each triangle its face normal (flat shading)."""
+    idx = part.indices.reshape(-1)
+    pos = part.positions[idx]
+    tri = pos.reshape(-1, 3, 3).astype(np.float64)
+    fn = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    fn /= np.maximum(np.linalg.norm(fn, axis=1, keepdims=True), 1e-30)
+    out = MeshPart(
+        positions=np.ascontiguousarray(pos),
+        normals=np.repeat(fn, 3, axis=0).astype(np.float32),
+        indices=np.arange(len(idx), dtype=np.uint32).reshape(-1, 3),
+        uvs=None if part.uvs is None else np.ascontiguousarray(part.uvs[idx]),
+        diffuse_linear=part.diffuse_linear,
+        texture=part.texture,
+    )
+    return out
+
+
+# --- files ----------------------------------------------------------------------
+
+MESH_SUFFIXES = (".obj", ".gltf", ".glb", ".ply", ".stl", ".off")
+
+
+def load_mesh_file(path: Path, smooth: bool = True, where: str = "") -> list[MeshPart]:
+    """Load a mesh file with trimesh; one MeshPart per geometry, node transforms applied."""
+    import trimesh
+
+    prefix = f"{where}: " if where else ""
+    if path.suffix.lower() not in MESH_SUFFIXES:
+        raise SceneError(
+            f"{prefix}{path}: unsupported mesh format {path.suffix or '(none)'!r} "
+            f"(expected one of {', '.join(MESH_SUFFIXES)})"
+        )
+    try:
+        loaded = trimesh.load(str(path), process=False, maintain_order=True)
+    except Exception as exc:  # trimesh raises many types for bad files
+        raise SceneError(f"{prefix}{path}: cannot load mesh: {exc}") from None
+    items: list[tuple[object, np.ndarray]] = []
+    if isinstance(loaded, trimesh.Scene):
+        for node in loaded.graph.nodes_geometry:
+            transform, geom_name = loaded.graph[node]
+            geom = loaded.geometry[geom_name]
+            if isinstance(geom, trimesh.Trimesh):
+                items.append((geom, np.asarray(transform, dtype=np.float64)))
+    elif isinstance(loaded, trimesh.Trimesh):
+        items.append((loaded, np.eye(4)))
+    parts = [_from_trimesh(m, t, smooth) for m, t in items if len(m.faces)]
+    if not parts:
+        raise SceneError(f"{prefix}{path}: the file contains no triangles")
+    return parts
+
+
+def _from_trimesh(mesh, transform: np.ndarray, smooth: bool) -> MeshPart:
+    pos = np.asarray(mesh.vertices, dtype=np.float64)
+    idx = np.asarray(mesh.faces, dtype=np.uint32)
+    had_normals = "vertex_normals" in mesh._cache.cache  # noqa: SLF001 (trimesh keeps file normals there)
+    pos_w = pos @ transform[:3, :3].T + transform[:3, 3]
+    if np.linalg.det(transform[:3, :3]) < 0:
+        idx = idx[:, [0, 2, 1]]
+    uvs = None
+    visual = getattr(mesh, "visual", None)
+    if (
+        visual is not None
+        and getattr(visual, "uv", None) is not None
+        and len(visual.uv) == len(pos)
+    ):
+        uvs = np.asarray(visual.uv, dtype=np.float32)
+    diffuse, texture = _material_of(visual)
+    if had_normals:
+        nrm = np.asarray(mesh.vertex_normals, dtype=np.float64) @ np.linalg.inv(transform[:3, :3])
+        nrm /= np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-30)
+        part = MeshPart(pos_w.astype(np.float32), nrm.astype(np.float32), idx, uvs)
+    else:
+        part = MeshPart(pos_w.astype(np.float32), smooth_normals(pos_w, idx), idx, uvs)
+        if not smooth:
+            part = flatten(part)
+    part.diffuse_linear, part.texture = diffuse, texture
+    tangents = (
+        getattr(mesh, "vertex_attributes", {}).get("tangent")
+        if hasattr(mesh, "vertex_attributes")
+        else None
+    )
+    if tangents is not None and len(tangents) == len(part.positions):
+        part.tangents = np.asarray(tangents, dtype=np.float32)
+    return part
+
+
+def _material_of(visual) -> tuple[tuple[float, float, float] | None, np.ndarray | None]:
+    """(linear diffuse factor, sRGB texture) from a trimesh visual, when the file has them.
+
+    glTF's baseColorFactor is linear; an OBJ's Kd is taken as sRGB, like scene colours."""
+    from .colors import srgb_to_linear
+
+    mat = getattr(visual, "material", None)
+    if mat is None:
+        return None, None
+    image = getattr(mat, "baseColorTexture", None)
+    factor = getattr(mat, "baseColorFactor", None)
+    srgb_factor = False
+    if image is None and factor is None:
+        image = getattr(mat, "image", None)
+        if getattr(mat, "diffuse", None) is not None:
+            factor, srgb_factor = mat.diffuse, True
+    tex = None
+    if image is not None:
+        arr = np.asarray(image.convert("RGBA"))
+        # trimesh gives an OBJ without a material a uniform 2x2 placeholder: not a texture
+        if arr.shape[0] * arr.shape[1] > 4 or not (arr == arr.reshape(-1, 4)[0]).all():
+            tex = arr
+        elif getattr(mat, "name", "") == "material_0":
+            return None, None
+    rgb = None
+    if factor is not None:
+        raw = np.asarray(factor).ravel()[:3]
+        f = raw.astype(np.float64) / (255.0 if raw.dtype.kind in "ui" else 1.0)
+        if srgb_factor:
+            f = srgb_to_linear(f)
+        rgb = tuple(float(x) for x in f)
+    return rgb, tex

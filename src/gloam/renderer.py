@@ -1,0 +1,457 @@
+"""The renderer: owns the GL context and every GL resource, and runs the passes.
+
+Scene data (``gloam.scene``) holds no GL; this module turns it into buffers,
+textures and programs, caches them across frames, and releases them on
+:meth:`Renderer.close`. The passes of one frame are, in order:
+
+1. technique pre-passes (shadow buffers, environment captures: later issues),
+2. the forward pass (``mesh.vert`` + ``forward.frag``) into an sRGB target,
+   multisampled when ``samples > 1`` and resolved,
+3. optional AOV pass (``aov.frag``) into float targets, one sample per pixel.
+
+See ``docs/architecture.md``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import camera as cam
+from .colors import srgb_to_linear
+from .context import create_context, gl_info
+from .errors import GloamError, SceneError
+from .meshes import MeshPart, load_mesh_file, primitive
+from .scene import PRIMITIVES, Camera, Scene, SceneObject, world_matrices
+from .shaderlib import ProgramCache
+from .transforms import normal_matrix
+
+GL_FRAMEBUFFER_SRGB = 0x8DB9
+GL_SRGB8_ALPHA8 = 0x8C43
+AOV_NAMES = ("depth", "normal", "albedo", "position")
+SHADINGS = ("blinn-phong", "bare")
+
+
+def _mat4(m: np.ndarray) -> bytes:
+    return np.ascontiguousarray(m.T, dtype="f4").tobytes()  # GL is column-major
+
+
+def _mat3(m: np.ndarray) -> bytes:
+    return np.ascontiguousarray(m.T, dtype="f4").tobytes()
+
+
+@dataclass
+class _GpuPart:
+    """One mesh part's buffers and its lazily built VAOs (one per program)."""
+
+    part: MeshPart
+    buffers: dict[str, object]
+    ibo: object
+    vaos: dict[int, object] = field(default_factory=dict)
+
+    def vao(self, ctx, prog):
+        vao = self.vaos.get(prog.glo)
+        if vao is None:
+            content = [
+                (buf, fmt, name) for name, (buf, fmt) in self.buffers.items() if name in prog
+            ]
+            vao = self.vaos[prog.glo] = ctx.vertex_array(prog, content, self.ibo)
+        return vao
+
+    def release(self) -> None:
+        for vao in self.vaos.values():
+            vao.release()
+        for buf, _fmt in self.buffers.values():
+            buf.release()
+        self.ibo.release()
+
+
+@dataclass
+class Draw:
+    """One draw of one mesh part: the per-object state of the forward pass."""
+
+    obj: SceneObject
+    gpu: _GpuPart
+    model: np.ndarray
+    diffuse: tuple[float, float, float]  # linear
+    ambient: tuple[float, float, float]  # linear
+    specular: tuple[float, float, float]  # linear
+    texture: object | None
+
+
+@dataclass
+class _Target:
+    size: tuple[int, int]
+    samples: int
+    fbo: object  # where the pass draws
+    resolve: object  # single-sample fbo read back (same as fbo when samples == 1)
+    resources: list
+
+    def release(self) -> None:
+        for r in self.resources:
+            r.release()
+
+
+class Renderer:
+    """Renders scenes; keeps its GL context and resources across frames.
+
+    >>> with Renderer() as r:
+    ...     image = r.render(scene)        # (H, W, 3) uint8, row 0 at the top
+    """
+
+    def __init__(self, backend: str | None = None) -> None:
+        self.backend = backend
+        self.ctx = create_context(backend)
+        self.programs = ProgramCache(self.ctx)
+        self._meshes: dict[tuple, list[_GpuPart]] = {}
+        self._textures: dict[object, object] = {}
+        self._targets: dict[tuple, _Target] = {}
+        #: counters a test or a benchmark can read (frames, draws, passes ...)
+        self.stats: Counter = Counter()
+        self._closed = False
+
+    # --- lifetime ---------------------------------------------------------------
+
+    def close(self) -> None:
+        """Release every GL resource and the context. Safe to call twice."""
+        if self._closed:
+            return
+        for parts in self._meshes.values():
+            for gpu in parts:
+                gpu.release()
+        for tex in self._textures.values():
+            tex.release()
+        for target in self._targets.values():
+            target.release()
+        self._meshes.clear()
+        self._textures.clear()
+        self._targets.clear()
+        self.programs.release()
+        self.ctx.release()
+        self._closed = True
+
+    def __enter__(self) -> Renderer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def info(self) -> dict[str, object]:
+        return gl_info(self.ctx, self.backend)
+
+    # --- resources --------------------------------------------------------------
+
+    def _mesh(self, scene: Scene, index: int, obj: SceneObject) -> list[_GpuPart]:
+        if obj.mesh in PRIMITIVES:
+            params = {k: getattr(obj, k) for k in PRIMITIVES[obj.mesh]}
+            key: tuple = ("primitive", obj.mesh, tuple(sorted(params.items())))
+        else:
+            key = ("file", str(scene.resolve(obj.mesh)), obj.smooth)
+        parts = self._meshes.get(key)
+        if parts is None:
+            if key[0] == "primitive":
+                cpu = [primitive(obj.mesh, **params)]
+            else:
+                where = f"{scene.source}: objects[{index}].mesh"
+                cpu = load_mesh_file(scene.resolve(obj.mesh), obj.smooth, where)
+            parts = self._meshes[key] = [self._upload(p) for p in cpu]
+        return parts
+
+    def _upload(self, part: MeshPart) -> _GpuPart:
+        ctx = self.ctx
+        uvs = part.uvs if part.uvs is not None else np.zeros((len(part.positions), 2), "f4")
+        buffers = {
+            "in_position": (ctx.buffer(part.positions.astype("f4").tobytes()), "3f"),
+            "in_normal": (ctx.buffer(part.normals.astype("f4").tobytes()), "3f"),
+            "in_uv": (ctx.buffer(uvs.astype("f4").tobytes()), "2f"),
+        }
+        ibo = ctx.buffer(part.indices.astype("u4").tobytes())
+        return _GpuPart(part, buffers, ibo)
+
+    def _texture(self, key, image: np.ndarray | None = None, path=None):
+        """An sRGB, mipmapped texture from an image array or file (row 0 = top)."""
+        tex = self._textures.get(key)
+        if tex is not None:
+            return tex
+        if image is None:
+            from .images import read_image_rgba8
+
+            image = read_image_rgba8(path)
+        rgba = np.ascontiguousarray(image[::-1])  # GL's t = 0 is the bottom row
+        h, w = rgba.shape[:2]
+        tex = self.ctx.texture((w, h), 4, rgba.tobytes(), internal_format=GL_SRGB8_ALPHA8)
+        tex.build_mipmaps()
+        tex.anisotropy = min(8.0, self.ctx.max_anisotropy)
+        tex.repeat_x = tex.repeat_y = True
+        self._textures[key] = tex
+        return tex
+
+    def _target(self, width: int, height: int, samples: int) -> _Target:
+        key = (width, height, samples)
+        target = self._targets.get(key)
+        if target is not None:
+            return target
+        ctx = self.ctx
+        size = (width, height)
+        color = ctx.texture(size, 4, internal_format=GL_SRGB8_ALPHA8)
+        resolve = ctx.framebuffer([color])
+        resources = [color, resolve]
+        if samples > 1:
+            ms_color = ctx.texture(size, 4, samples=samples, internal_format=GL_SRGB8_ALPHA8)
+            ms_depth = ctx.depth_renderbuffer(size, samples=samples)
+            fbo = ctx.framebuffer([ms_color], ms_depth)
+            resources += [ms_color, ms_depth, fbo]
+        else:
+            depth = ctx.depth_renderbuffer(size)
+            resolve.release()
+            resources.remove(resolve)
+            fbo = resolve = ctx.framebuffer([color], depth)
+            resources += [depth, fbo]
+        target = self._targets[key] = _Target(size, samples, fbo, resolve, resources)
+        return target
+
+    # --- scene -> draws -----------------------------------------------------------
+
+    def draws(self, scene: Scene) -> list[Draw]:
+        """The draw list of a scene: one entry per visible mesh part."""
+        out: list[Draw] = []
+        worlds = world_matrices(scene)
+        for i, obj in enumerate(scene.objects):
+            if not obj.visible:
+                continue
+            for gpu in self._mesh(scene, i, obj):
+                out.append(self._draw(scene, i, obj, gpu, worlds[i]))
+        return out
+
+    def _draw(self, scene: Scene, i: int, obj: SceneObject, gpu: _GpuPart, model) -> Draw:
+        mat, part = obj.material, gpu.part
+        explicit = mat.model_fields_set
+        texture = None
+        if mat.texture is not None:
+            texture = self._texture(
+                ("file", str(scene.resolve(mat.texture))), path=scene.resolve(mat.texture)
+            )
+        elif part.texture is not None and "texture" not in explicit:
+            texture = self._texture(("part", id(part)), image=part.texture)
+        if texture is not None and part.uvs is None:
+            raise SceneError(
+                f"{scene.source}: objects[{i}].material.texture: mesh {obj.mesh!r} has no UVs"
+            )
+        if "diffuse" in explicit or part.diffuse_linear is None:
+            diffuse = (
+                (1.0, 1.0, 1.0)
+                if texture is not None and "diffuse" not in explicit
+                else tuple(srgb_to_linear(mat.diffuse))
+            )
+        else:
+            diffuse = part.diffuse_linear
+        ambient = tuple(srgb_to_linear(mat.ambient)) if mat.ambient is not None else diffuse
+        return Draw(
+            obj,
+            gpu,
+            model,
+            tuple(map(float, diffuse)),
+            tuple(map(float, ambient)),
+            tuple(map(float, srgb_to_linear(mat.specular))),
+            texture,
+        )
+
+    # --- uniforms -------------------------------------------------------------------
+
+    @staticmethod
+    def _set(prog, name: str, value) -> None:
+        u = prog.get(name, None)
+        if u is None:
+            return
+        if isinstance(value, bytes):
+            u.write(value)
+        else:
+            u.value = value
+
+    def _light_uniforms(self, scene: Scene) -> tuple[dict[str, object], int]:
+        ambient = np.zeros(3)
+        pos, color, atten, spot, inner = [], [], [], [], []
+        for light in scene.lights:
+            rgb = srgb_to_linear(light.color) * light.intensity
+            if light.type == "ambient":
+                ambient += rgb
+                continue
+            if light.type == "directional":
+                d = -np.asarray(light.direction, float)
+                pos.append((*(d / np.linalg.norm(d)), 0.0))
+                atten.append((1.0, 0.0, 0.0))
+            else:
+                pos.append((*light.position, 1.0))
+                atten.append(tuple(light.attenuation))
+            if light.type == "spot":
+                spot.append((*light.axis(), math.cos(math.radians(light.outer))))
+                inner.append(math.cos(math.radians(light.inner)))
+            else:
+                spot.append((0.0, 0.0, 0.0, -2.0))
+                inner.append(-1.0)
+            color.append(tuple(rgb))
+        u: dict[str, object] = {"u_ambient": tuple(ambient)}
+        n = len(pos)
+        if n:
+            u["u_light_position"] = np.array(pos, "f4").tobytes()
+            u["u_light_color"] = np.array(color, "f4").tobytes()
+            u["u_light_atten"] = np.array(atten, "f4").tobytes()
+            u["u_light_spot"] = np.array(spot, "f4").tobytes()
+            u["u_light_spot_inner"] = np.array(inner, "f4").tobytes()
+        return u, n
+
+    # --- frame ------------------------------------------------------------------------
+
+    def _settings(self, scene, width, height, samples) -> tuple[int, int, int]:
+        w = int(width or scene.render.width)
+        h = int(height or scene.render.height)
+        s = int(samples or scene.render.samples)
+        limit = int(self.info()["max_texture_size"])
+        if w > limit or h > limit:
+            raise GloamError(f"image size {w}x{h} exceeds this GL's maximum of {limit}")
+        if s > self.ctx.max_samples:
+            raise GloamError(
+                f"render.samples: {s} exceeds this GL's maximum of {self.ctx.max_samples}"
+            )
+        return w, h, s
+
+    def render(
+        self,
+        scene: Scene,
+        camera: Camera | None = None,
+        *,
+        width: int | None = None,
+        height: int | None = None,
+        samples: int | None = None,
+        shading: str = "blinn-phong",
+    ) -> np.ndarray:
+        """Render a frame: (H, W, 3) uint8 sRGB, row 0 at the top.
+
+        ``camera`` overrides the scene's camera; ``shading="bare"`` draws the same
+        geometry in flat colour (the benchmark's fill-rate floor)."""
+        if shading not in SHADINGS:
+            raise GloamError(f"shading: expected one of {', '.join(SHADINGS)}, got {shading!r}")
+        w, h, s = self._settings(scene, width, height, samples)
+        camera = camera or scene.camera
+        draws = self.draws(scene)
+        target = self._target(w, h, s)
+        ctx = self.ctx
+        view = cam.view_matrix(camera)
+        proj = cam.projection_matrix(camera, w / h)
+
+        target.fbo.use()
+        ctx.viewport = (0, 0, w, h)
+        ctx.enable_only(ctx.DEPTH_TEST)
+        ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
+        bg = srgb_to_linear(scene.render.background)
+        target.fbo.clear(float(bg[0]), float(bg[1]), float(bg[2]), 1.0, depth=1.0)
+
+        lights, n_lights = self._light_uniforms(scene)
+        frame = {
+            "u_view": _mat4(view),
+            "u_proj": _mat4(proj),
+            "u_eye": tuple(map(float, camera.position)),
+            "u_ortho": camera.type == "orthographic",
+            "u_view_dir": tuple(map(float, cam.forward(camera))),
+            **lights,
+        }
+        for d in draws:
+            if shading == "bare":
+                prog = self.programs.get("mesh.vert", "bare.frag")
+            else:
+                defines: dict[str, object] = {"NUM_LIGHTS": n_lights}
+                if d.texture is not None:
+                    defines["HAS_DIFFUSE_MAP"] = True
+                prog = self.programs.get("mesh.vert", "forward.frag", defines)
+            for name, value in frame.items():
+                self._set(prog, name, value)
+            self._draw_object(prog, d)
+        if target.resolve is not target.fbo:
+            ctx.copy_framebuffer(target.resolve, target.fbo)
+        data = target.resolve.read(components=3, alignment=1)
+        ctx.disable_direct(GL_FRAMEBUFFER_SRGB)
+        self.stats["frames"] += 1
+        image = np.frombuffer(data, np.uint8).reshape(h, w, 3)
+        return np.ascontiguousarray(image[::-1])  # GL rows are bottom-up: flip once, here
+
+    def _draw_object(self, prog, d: Draw) -> None:
+        mat = d.obj.material
+        self._set(prog, "u_model", _mat4(d.model))
+        self._set(prog, "u_normal_matrix", _mat3(normal_matrix(d.model)))
+        self._set(prog, "u_diffuse", d.diffuse)
+        self._set(prog, "u_ambient_reflectance", d.ambient)
+        self._set(prog, "u_specular", d.specular)
+        self._set(prog, "u_shininess", float(mat.shininess))
+        self._set(prog, "u_double_sided", bool(mat.double_sided))
+        if d.texture is not None and "u_diffuse_map" in prog:
+            d.texture.use(0)
+            self._set(prog, "u_diffuse_map", 0)
+        # single-sided materials cull back faces; a mirrored transform flips winding
+        if mat.double_sided:
+            self.ctx.disable(self.ctx.CULL_FACE)
+        else:
+            self.ctx.enable(self.ctx.CULL_FACE)
+            self.ctx.front_face = "cw" if np.linalg.det(d.model[:3, :3]) < 0 else "ccw"
+        d.gpu.vao(self.ctx, prog).render()
+        self.stats["draws"] += 1
+        self.ctx.front_face = "ccw"
+
+    def render_aovs(
+        self,
+        scene: Scene,
+        names=AOV_NAMES,
+        camera: Camera | None = None,
+        *,
+        width: int | None = None,
+        height: int | None = None,
+    ) -> dict[str, np.ndarray]:
+        """Float buffers, one sample per pixel centre, row 0 at the top:
+        ``depth`` (H, W) linear view depth (-z_eye; inf where no surface),
+        ``normal`` (H, W, 3) unit world normal, ``albedo`` (H, W, 3) linear,
+        ``position`` (H, W, 3) world position (nan where no surface)."""
+        unknown = [n for n in names if n not in AOV_NAMES]
+        if unknown:
+            raise GloamError(f"unknown AOV {unknown[0]!r} (expected: {', '.join(AOV_NAMES)})")
+        w, h, _ = self._settings(scene, width, height, 1)
+        camera = camera or scene.camera
+        ctx = self.ctx
+        size = (w, h)
+        depth_tex = ctx.texture(size, 1, dtype="f4")
+        others = [ctx.texture(size, 4, dtype="f4") for _ in range(3)]
+        zbuf = ctx.depth_renderbuffer(size)
+        fbo = ctx.framebuffer([depth_tex, *others], zbuf)
+        try:
+            fbo.use()
+            ctx.viewport = (0, 0, w, h)
+            ctx.enable_only(ctx.DEPTH_TEST)
+            ctx.disable_direct(GL_FRAMEBUFFER_SRGB)
+            fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+            frame = {
+                "u_view": _mat4(cam.view_matrix(camera)),
+                "u_proj": _mat4(cam.projection_matrix(camera, w / h)),
+            }
+            for d in self.draws(scene):
+                defines = {"HAS_DIFFUSE_MAP": True} if d.texture is not None else {}
+                prog = self.programs.get("mesh.vert", "aov.frag", defines)
+                for name, value in frame.items():
+                    self._set(prog, name, value)
+                self._draw_object(prog, d)
+            bufs = [np.frombuffer(depth_tex.read(), "f4").reshape(h, w)[::-1]]
+            bufs += [np.frombuffer(t.read(), "f4").reshape(h, w, 4)[::-1] for t in others]
+        finally:
+            for r in (fbo, zbuf, depth_tex, *others):
+                r.release()
+        covered = bufs[1][..., 3] > 0.5
+        out: dict[str, np.ndarray] = {}
+        if "depth" in names:
+            out["depth"] = np.where(covered, bufs[0], np.inf).astype("f4")
+        for name, buf in zip(("normal", "albedo", "position"), bufs[1:], strict=True):
+            if name in names:
+                arr = np.array(buf[..., :3])
+                arr[~covered] = np.nan if name == "position" else 0.0
+                out[name] = arr
+        self.stats["aov_frames"] += 1
+        return out

@@ -1,0 +1,270 @@
+"""The scene model: plain data (pydantic models), no GL.
+
+The defaults declared here are the single source of truth for the scene file
+(``docs/scene-format.md``), the Python API and the CLI flags. Colours are sRGB
+as a person types them; the renderer converts them to linear light.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+MAX_LIGHTS = 16
+
+Vec3 = tuple[float, float, float]
+#: sRGB colour, each component in [0, 1]
+Color = tuple[
+    Annotated[float, Field(ge=0.0, le=1.0)],
+    Annotated[float, Field(ge=0.0, le=1.0)],
+    Annotated[float, Field(ge=0.0, le=1.0)],
+]
+
+PRIMITIVES: dict[str, tuple[str, ...]] = {
+    # primitive name -> the size keys it takes
+    "plane": ("size",),
+    "cube": ("size",),
+    "sphere": ("radius", "segments", "rings"),
+    "cylinder": ("radius", "height", "segments"),
+    "torus": ("radius", "tube", "segments", "rings"),
+}
+SIZE_KEYS = ("size", "radius", "height", "tube", "segments", "rings")
+
+
+class Model(BaseModel):
+    """Base: unknown keys are errors, assignments are validated."""
+
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+def _nonzero(v: Vec3, what: str) -> Vec3:
+    if math.hypot(*v) == 0.0:
+        raise ValueError(f"{what} must be a non-zero vector")
+    return v
+
+
+class RenderSettings(Model):
+    width: int = Field(1280, ge=1, le=16384, description="image width in pixels")
+    height: int = Field(720, ge=1, le=16384, description="image height in pixels")
+    samples: int = Field(
+        4, ge=1, le=64, description="MSAA samples; 1 = one sample per pixel centre"
+    )
+    background: Color = Field((0.05, 0.05, 0.07), description="sRGB clear colour")
+
+
+class Camera(Model):
+    type: Literal["perspective", "orthographic"] = "perspective"
+    position: Vec3 = (4.0, 3.0, 6.0)
+    target: Vec3 = (0.0, 0.5, 0.0)
+    up: Vec3 = (0.0, 1.0, 0.0)
+    fov: float = Field(45.0, gt=0.0, lt=180.0, description="vertical field of view, degrees")
+    near: float = Field(0.1, gt=0.0)
+    far: float = Field(100.0, gt=0.0)
+    ortho_height: float = Field(
+        5.0, gt=0.0, description="orthographic: height of the view volume, world units"
+    )
+
+    @model_validator(mode="after")
+    def _check(self) -> Camera:
+        if self.far <= self.near:
+            raise ValueError(f"far ({self.far}) must be greater than near ({self.near})")
+        d = [t - p for t, p in zip(self.target, self.position, strict=True)]
+        if math.hypot(*d) == 0.0:
+            raise ValueError("position and target must differ")
+        cross = (
+            d[1] * self.up[2] - d[2] * self.up[1],
+            d[2] * self.up[0] - d[0] * self.up[2],
+            d[0] * self.up[1] - d[1] * self.up[0],
+        )
+        if math.hypot(*cross) < 1e-9 * math.hypot(*d) * max(math.hypot(*self.up), 1e-300):
+            raise ValueError("up must not be parallel to the view direction (target - position)")
+        return self
+
+
+class _LightBase(Model):
+    color: Color = (1.0, 1.0, 1.0)
+    intensity: float = Field(1.0, ge=0.0)
+    name: str | None = None
+
+
+class AmbientLight(_LightBase):
+    type: Literal["ambient"] = "ambient"
+
+
+class DirectionalLight(_LightBase):
+    type: Literal["directional"] = "directional"
+    direction: Vec3 = Field((0.0, -1.0, 0.0), description="the way the light travels")
+
+    @field_validator("direction")
+    @classmethod
+    def _dir(cls, v: Vec3) -> Vec3:
+        return _nonzero(v, "direction")
+
+
+class PointLight(_LightBase):
+    type: Literal["point"] = "point"
+    position: Vec3 = (0.0, 5.0, 0.0)
+    attenuation: tuple[
+        Annotated[float, Field(ge=0.0)],
+        Annotated[float, Field(ge=0.0)],
+        Annotated[float, Field(ge=0.0)],
+    ] = Field(
+        (0.0, 0.0, 1.0),
+        description="(constant, linear, quadratic): intensity / (c + l d + q d^2)",
+    )
+
+    @field_validator("attenuation")
+    @classmethod
+    def _att(cls, v):
+        if sum(v) == 0.0:
+            raise ValueError("attenuation must have at least one positive coefficient")
+        return v
+
+
+class SpotLight(PointLight):
+    type: Literal["spot"] = "spot"  # type: ignore[assignment]
+    target: Vec3 | None = None
+    direction: Vec3 | None = None
+    inner: float = Field(20.0, ge=0.0, lt=90.0, description="full-intensity half-angle, degrees")
+    outer: float = Field(30.0, gt=0.0, lt=90.0, description="cut-off half-angle, degrees")
+
+    @model_validator(mode="after")
+    def _check(self) -> SpotLight:
+        if self.inner > self.outer:
+            raise ValueError(f"inner ({self.inner}) must not exceed outer ({self.outer})")
+        if self.target is not None and self.direction is not None:
+            raise ValueError("give either target or direction, not both")
+        if self.direction is not None:
+            _nonzero(self.direction, "direction")
+        if self.target is not None:
+            d = [t - p for t, p in zip(self.target, self.position, strict=True)]
+            _nonzero(tuple(d), "target - position")
+        return self
+
+    def axis(self) -> Vec3:
+        """Unit direction the spot points in (default: straight down)."""
+        if self.direction is not None:
+            d = self.direction
+        elif self.target is not None:
+            d = tuple(t - p for t, p in zip(self.target, self.position, strict=True))
+        else:
+            d = (0.0, -1.0, 0.0)
+        n = math.hypot(*d)
+        return (d[0] / n, d[1] / n, d[2] / n)
+
+
+Light = Annotated[
+    Union[AmbientLight, DirectionalLight, PointLight, SpotLight],  # noqa: UP007
+    Field(discriminator="type"),
+]
+
+
+class Material(Model):
+    """Blinn-Phong material. Colours are sRGB."""
+
+    ambient: Color | None = Field(None, description="ambient reflectance; default = diffuse")
+    diffuse: Color = (0.8, 0.8, 0.8)
+    texture: str | None = Field(None, description="sRGB diffuse texture, multiplies diffuse")
+    specular: Color = (0.1, 0.1, 0.1)
+    shininess: float = Field(32.0, gt=0.0, le=10000.0)
+    double_sided: bool = Field(True, description="light back faces with the flipped normal")
+
+
+class SceneObject(Model):
+    name: str | None = None
+    mesh: str = Field(description="primitive name (plane, cube, sphere, cylinder, torus) or a path")
+    parent: str | None = Field(None, description="name of the object whose transform applies first")
+    position: Vec3 = (0.0, 0.0, 0.0)
+    rotation: Vec3 = Field((0.0, 0.0, 0.0), description="Euler degrees, applied X, then Y, then Z")
+    scale: float | Vec3 = 1.0
+    # primitive sizes (each primitive takes the keys PRIMITIVES lists)
+    size: float | None = Field(None, gt=0.0, description="plane: edge length; cube: edge length")
+    radius: float | None = Field(None, gt=0.0)
+    height: float | None = Field(None, gt=0.0)
+    tube: float | None = Field(None, gt=0.0)
+    segments: int | None = Field(None, ge=3, le=4096)
+    rings: int | None = Field(None, ge=2, le=4096)
+    smooth: bool = Field(True, description="normals computed when missing: smooth or flat")
+    visible: bool = True
+    material: Material = Field(default_factory=Material)
+
+    @model_validator(mode="after")
+    def _sizes(self) -> SceneObject:
+        allowed = PRIMITIVES.get(self.mesh)
+        for key in SIZE_KEYS:
+            if getattr(self, key) is None:
+                continue
+            if allowed is None:
+                raise ValueError(
+                    f"'{key}' applies to primitives only, not to mesh file {self.mesh!r}"
+                )
+            if key not in allowed:
+                raise ValueError(
+                    f"'{key}' is not a parameter of the {self.mesh} primitive "
+                    f"(it takes: {', '.join(allowed)})"
+                )
+        if isinstance(self.scale, tuple) and 0.0 in self.scale or self.scale == 0.0:
+            raise ValueError("scale must be non-zero")
+        return self
+
+
+class Scene(Model):
+    render: RenderSettings = Field(default_factory=RenderSettings)
+    camera: Camera = Field(default_factory=Camera)
+    lights: list[Light] = Field(default_factory=list)
+    objects: list[SceneObject] = Field(default_factory=list)
+    #: folder that relative paths (meshes, textures) are resolved against
+    base_dir: Path = Field(default_factory=Path.cwd, exclude=True)
+    #: file the scene was loaded from, for error messages
+    source: str = Field("<scene>", exclude=True)
+
+    @model_validator(mode="after")
+    def _check(self) -> Scene:
+        lit = [light for light in self.lights if light.type != "ambient"]
+        if len(lit) > MAX_LIGHTS:
+            raise ValueError(f"at most {MAX_LIGHTS} non-ambient lights, got {len(lit)}")
+        names = [o.name for o in self.objects if o.name is not None]
+        dup = {n for n in names if names.count(n) > 1}
+        if dup:
+            raise ValueError(f"object names must be unique; repeated: {', '.join(sorted(dup))}")
+        known = set(names)
+        for i, o in enumerate(self.objects):
+            if o.parent is not None and o.parent not in known:
+                raise ValueError(f"objects[{i}].parent: no object is named {o.parent!r}")
+        return self
+
+    def resolve(self, path: str) -> Path:
+        """A path from the scene, made absolute against the scene's folder."""
+        p = Path(path).expanduser()
+        return p if p.is_absolute() else self.base_dir / p
+
+    def object(self, name: str) -> SceneObject:
+        for o in self.objects:
+            if o.name == name:
+                return o
+        raise KeyError(name)
+
+
+def world_matrices(scene: Scene) -> list:
+    """World matrix of each object (parents applied), in ``scene.objects`` order."""
+    from .errors import SceneError
+    from .transforms import trs
+
+    by_name = {o.name: o for o in scene.objects if o.name is not None}
+    cache: dict[int, object] = {}
+
+    def world(o: SceneObject, seen: tuple[int, ...]):
+        if id(o) in cache:
+            return cache[id(o)]
+        if id(o) in seen:
+            raise SceneError(f"{scene.source}: objects: parent cycle through {o.name!r}")
+        m = trs(o.position, o.rotation, o.scale)
+        if o.parent is not None:
+            m = world(by_name[o.parent], (*seen, id(o))) @ m
+        cache[id(o)] = m
+        return m
+
+    return [world(o, ()) for o in scene.objects]

@@ -1,0 +1,28 @@
+// mesh.vert -- transforms a mesh vertex for every mesh pass (forward, AOV, bare).
+// Reads: in_position, in_normal, in_uv (object space); u_model, u_normal_matrix,
+//        u_view, u_proj.
+// Writes: v_world (world position), v_normal (world normal, not normalized),
+//         v_uv, v_view_depth (-z in eye space: distance along the camera axis).
+in vec3 in_position;
+in vec3 in_normal;
+in vec2 in_uv;
+
+uniform mat4 u_model;
+uniform mat3 u_normal_matrix;
+uniform mat4 u_view;
+uniform mat4 u_proj;
+
+out vec3 v_world;
+out vec3 v_normal;
+out vec2 v_uv;
+out float v_view_depth;
+
+void main() {
+    vec4 world = u_model * vec4(in_position, 1.0);
+    vec4 eye = u_view * world;
+    v_world = world.xyz;
+    v_normal = u_normal_matrix * in_normal;
+    v_uv = in_uv;
+    v_view_depth = -eye.z;
+    gl_Position = u_proj * eye;
+}

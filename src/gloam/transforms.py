@@ -1,0 +1,103 @@
+"""4x4 matrices for column vectors (OpenGL convention), as float64 numpy arrays.
+
+World: right-handed, +Y up. Eye space: camera at the origin looking down -Z.
+Clip space: OpenGL NDC with z in [-1, 1]. Upload to GL with ``.T`` (GL is
+column-major) -- the renderer does that in one place."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def _normalize(v) -> np.ndarray:
+    v = np.asarray(v, dtype=np.float64)
+    n = np.linalg.norm(v)
+    if n == 0.0:
+        raise ValueError("cannot normalize a zero vector")
+    return v / n
+
+
+def translate(t) -> np.ndarray:
+    m = np.eye(4)
+    m[:3, 3] = t
+    return m
+
+
+def scale(s) -> np.ndarray:
+    s = np.broadcast_to(np.asarray(s, dtype=np.float64), (3,))
+    return np.diag([s[0], s[1], s[2], 1.0])
+
+
+def rotate_x(deg: float) -> np.ndarray:
+    c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
+    m = np.eye(4)
+    m[1:3, 1:3] = [[c, -s], [s, c]]
+    return m
+
+
+def rotate_y(deg: float) -> np.ndarray:
+    c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
+    m = np.eye(4)
+    m[0, 0], m[0, 2], m[2, 0], m[2, 2] = c, s, -s, c
+    return m
+
+
+def rotate_z(deg: float) -> np.ndarray:
+    c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
+    m = np.eye(4)
+    m[0:2, 0:2] = [[c, -s], [s, c]]
+    return m
+
+
+def rotate_euler(deg_xyz) -> np.ndarray:
+    """Euler angles in degrees, applied about X first, then Y, then Z: Rz @ Ry @ Rx."""
+    rx, ry, rz = deg_xyz
+    return rotate_z(rz) @ rotate_y(ry) @ rotate_x(rx)
+
+
+def trs(position, rotation, scale_) -> np.ndarray:
+    """Model matrix: scale, then rotate (Euler XYZ degrees), then translate."""
+    return translate(position) @ rotate_euler(rotation) @ scale(scale_)
+
+
+def look_at(eye, target, up=(0.0, 1.0, 0.0)) -> np.ndarray:
+    """World -> eye (view) matrix: camera at ``eye`` looking at ``target``."""
+    eye = np.asarray(eye, dtype=np.float64)
+    f = _normalize(np.asarray(target, dtype=np.float64) - eye)  # forward
+    r = _normalize(np.cross(f, up))  # right
+    u = np.cross(r, f)  # true up
+    m = np.eye(4)
+    m[0, :3], m[1, :3], m[2, :3] = r, u, -f
+    m[:3, 3] = -m[:3, :3] @ eye
+    return m
+
+
+def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
+    """OpenGL perspective projection (gluPerspective), vertical fov in degrees."""
+    f = 1.0 / math.tan(math.radians(fov_y_deg) / 2.0)
+    m = np.zeros((4, 4))
+    m[0, 0] = f / aspect
+    m[1, 1] = f
+    m[2, 2] = (far + near) / (near - far)
+    m[2, 3] = 2.0 * far * near / (near - far)
+    m[3, 2] = -1.0
+    return m
+
+
+def orthographic(left, right, bottom, top, near, far) -> np.ndarray:
+    """OpenGL orthographic projection (glOrtho)."""
+    m = np.eye(4)
+    m[0, 0] = 2.0 / (right - left)
+    m[1, 1] = 2.0 / (top - bottom)
+    m[2, 2] = -2.0 / (far - near)
+    m[0, 3] = -(right + left) / (right - left)
+    m[1, 3] = -(top + bottom) / (top - bottom)
+    m[2, 3] = -(far + near) / (far - near)
+    return m
+
+
+def normal_matrix(model: np.ndarray) -> np.ndarray:
+    """3x3 inverse-transpose of the model matrix's upper-left block."""
+    return np.linalg.inv(model[:3, :3]).T
