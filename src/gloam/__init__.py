@@ -1,8 +1,8 @@
 """gloam: real-time rendering of the classic lighting techniques, headless on OpenGL.
 
-    >>> import gloam
-    >>> scene = gloam.load_scene("examples/reference.toml")
-    >>> image = gloam.render(scene)            # (H, W, 3) uint8, row 0 at the top
+>>> import gloam
+>>> scene = gloam.load_scene("examples/reference.toml")
+>>> image = gloam.render(scene)            # (H, W, 3) uint8, row 0 at the top
 """
 
 from __future__ import annotations

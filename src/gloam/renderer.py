@@ -115,10 +115,18 @@ class Renderer:
 
     # --- lifetime ---------------------------------------------------------------
 
+    def _activate(self) -> None:
+        """Make this renderer's context current: several renderers (or a window)
+        may live in one process, and GL calls go to whichever is current."""
+        if self._closed:
+            raise GloamError("this Renderer is closed")
+        self.ctx.__enter__()
+
     def close(self) -> None:
         """Release every GL resource and the context. Safe to call twice."""
         if self._closed:
             return
+        self.ctx.__enter__()
         for parts in self._meshes.values():
             for gpu in parts:
                 gpu.release()
@@ -334,6 +342,7 @@ class Renderer:
         geometry in flat colour (the benchmark's fill-rate floor)."""
         if shading not in SHADINGS:
             raise GloamError(f"shading: expected one of {', '.join(SHADINGS)}, got {shading!r}")
+        self._activate()
         w, h, s = self._settings(scene, width, height, samples)
         camera = camera or scene.camera
         draws = self.draws(scene)
@@ -415,6 +424,7 @@ class Renderer:
         unknown = [n for n in names if n not in AOV_NAMES]
         if unknown:
             raise GloamError(f"unknown AOV {unknown[0]!r} (expected: {', '.join(AOV_NAMES)})")
+        self._activate()
         w, h, _ = self._settings(scene, width, height, 1)
         camera = camera or scene.camera
         ctx = self.ctx

@@ -22,11 +22,13 @@ else:  # pragma: no cover
 _LIGHT_TAGS = ("ambient", "directional", "point", "spot")
 
 
-_TYPE_PARTS = ("float", "int", "str", "bool", "tuple[", "list[", "function-")
+_TYPE_NAMES = ("float", "int", "str", "bool")
+_TYPE_PREFIXES = ("tuple[", "list[", "function-")
 
 
 def _is_type_part(part: Any) -> bool:
-    return isinstance(part, str) and part.startswith(_TYPE_PARTS)
+    """pydantic names union members in ``loc`` ('float', 'tuple[float, ...]')."""
+    return isinstance(part, str) and (part in _TYPE_NAMES or part.startswith(_TYPE_PREFIXES))
 
 
 def _key_path(loc: tuple) -> str:

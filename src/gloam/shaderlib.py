@@ -108,7 +108,7 @@ class ProgramCache:
             return self.ctx.program(vertex_shader=vs.text, fragment_shader=fs.text)
         except Exception as exc:  # moderngl raises a plain Exception with the GL log
             log = str(exc)
-            stage = fs if "fragment_shader" in log.split("\n", 1)[0].lower() else vs
+            stage = fs if "fragment_shader" in log.lower() else vs
             raise ShaderCompileError(
                 f"GLSL program {vertex} + {fragment} failed to build "
                 f"(defines {defines}):\n{explain_log(log, stage)}"

@@ -1,0 +1,145 @@
+"""The ``gloam`` command line. User mistakes print one line and exit with code 2."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from importlib import resources
+
+from .errors import GloamError, ShaderCompileError
+
+EXIT_USAGE = 2
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def _aov_list(text: str) -> list[str]:
+    from .renderer import AOV_NAMES
+
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    for n in names:
+        if n not in AOV_NAMES:
+            raise argparse.ArgumentTypeError(
+                f"unknown AOV {n!r} (expected a comma list of: {', '.join(AOV_NAMES)})"
+            )
+    return names
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="gloam",
+        description="Real-time rendering of the classic lighting techniques, headless on OpenGL.",
+    )
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    r = sub.add_parser("render", help="render a scene file to an image")
+    r.add_argument("scene", help="scene file (TOML, see docs/scene-format.md)")
+    r.add_argument("-o", "--output", required=True, help="output image (.png, .jpg, ...)")
+    _frame_options(r)
+    r.add_argument(
+        "--aov",
+        type=_aov_list,
+        default=[],
+        metavar="NAMES",
+        help="also write buffers: comma list of depth, normal, albedo, position "
+        "(OUT.NAME.npy float data and OUT.NAME.png preview)",
+    )
+    r.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
+
+    d = sub.add_parser("demo", help="render the built-in demo scene")
+    d.add_argument("-o", "--output", default="gloam-demo.png", help="output image")
+    _frame_options(d)
+    d.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
+
+    sub.add_parser("info", help="print the OpenGL renderer, version and limits")
+    return p
+
+
+def _frame_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--width", type=_positive, help="image width (default: the scene's)")
+    p.add_argument("--height", type=_positive, help="image height (default: the scene's)")
+    p.add_argument("--samples", type=_positive, help="MSAA samples, 1 = off (default: scene's)")
+
+
+def demo_scene():
+    """The built-in demo scene shipped in the package."""
+    from .scene_file import scene_from_dict, tomllib
+
+    text = resources.files("gloam").joinpath("data", "demo.toml").read_text(encoding="utf-8")
+    return scene_from_dict(tomllib.loads(text), source="<built-in demo>")
+
+
+def _render_to(scene, args, aovs) -> None:
+    from .outputs import check_outputs, write_outputs
+    from .renderer import Renderer
+
+    out = check_outputs(args.output, aovs)
+    t0 = time.perf_counter()
+    with Renderer() as r:
+        image = r.render(scene, width=args.width, height=args.height, samples=args.samples)
+        buffers = r.render_aovs(scene, aovs, width=args.width, height=args.height) if aovs else {}
+    written = write_outputs(out, image, buffers)
+    if not args.quiet:
+        ms = (time.perf_counter() - t0) * 1000
+        h, w = image.shape[:2]
+        print(f"wrote {', '.join(str(p) for p in written)} ({w}x{h}, {ms:.0f} ms)")
+
+
+def cmd_render(args) -> int:
+    from .outputs import check_outputs
+    from .scene_file import load_scene
+
+    check_outputs(args.output, args.aov)
+    scene = load_scene(args.scene)
+    _render_to(scene, args, args.aov)
+    return 0
+
+
+def cmd_demo(args) -> int:
+    _render_to(demo_scene(), args, [])
+    return 0
+
+
+def cmd_info(args) -> int:
+    from .context import create_context, gl_info
+
+    ctx = create_context()
+    try:
+        info = gl_info(ctx)
+    finally:
+        ctx.release()
+    width = max(len(k) for k in info)
+    for key, value in info.items():
+        print(f"{key.replace('_', ' '):<{width}}  {value}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    handler = {"render": cmd_render, "demo": cmd_demo, "info": cmd_info}[args.command]
+    try:
+        return handler(args)
+    except GloamError as exc:
+        print(f"gloam: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except ShaderCompileError as exc:
+        print(f"gloam: internal error (please report): {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("gloam: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,66 @@
+"""Shared fixtures: one GL renderer for the session, analytic camera rays."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import gloam
+from gloam.colors import linear_to_srgb, srgb_to_linear
+
+REPO = Path(__file__).resolve().parents[1]
+ASSETS = REPO.parent / "shared" / "assets"
+
+
+@pytest.fixture(scope="session")
+def renderer():
+    with gloam.Renderer() as r:
+        yield r
+        assert r.ctx.error == "GL_NO_ERROR"
+
+
+@pytest.fixture(scope="session")
+def assets() -> Path:
+    if not ASSETS.is_dir():
+        pytest.skip(f"shared assets not found at {ASSETS}")
+    return ASSETS
+
+
+def scene(**data) -> gloam.Scene:
+    return gloam.scene_from_dict(data, source="<test>")
+
+
+def pixel_rays(cam: dict, width: int, height: int):
+    """Independent camera model: world-space ray directions through pixel centres,
+    row 0 at the top, for a perspective camera given as a scene-file dict."""
+    eye = np.asarray(cam["position"], float)
+    f = np.asarray(cam["target"], float) - eye
+    f /= np.linalg.norm(f)
+    up = np.asarray(cam.get("up", (0, 1, 0)), float)
+    r = np.cross(f, up)
+    r /= np.linalg.norm(r)
+    u = np.cross(r, f)
+    th = math.tan(math.radians(cam["fov"]) / 2)
+    cols = (np.arange(width) + 0.5) / width * 2 - 1
+    rows = 1 - (np.arange(height) + 0.5) / height * 2
+    x, y = np.meshgrid(cols * th * width / height, rows * th)
+    d = f + x[..., None] * r + y[..., None] * u
+    return eye, d / np.linalg.norm(d, axis=-1, keepdims=True), f
+
+
+def hit_plane_y0(eye, dirs):
+    """Points where the rays meet y = 0 (nan where they go up)."""
+    t = -eye[1] / dirs[..., 1]
+    t = np.where(t > 0, t, np.nan)
+    return eye + t[..., None] * dirs
+
+
+def encode(linear) -> np.ndarray:
+    """Linear -> sRGB in 0..255 floats (not rounded)."""
+    return linear_to_srgb(linear) * 255.0
+
+
+__all__ = ["encode", "hit_plane_y0", "pixel_rays", "scene", "srgb_to_linear"]

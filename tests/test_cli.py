@@ -1,0 +1,117 @@
+"""The command line: outputs, AOV files, and exit code 2 with no file on bad input."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from gloam.cli import main
+
+from .conftest import REPO
+
+SMALL = ["--width", "96", "--height", "64", "--samples", "1"]
+
+
+def run(*args) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "gloam.cli", *args], capture_output=True, text=True, timeout=120
+    )
+
+
+def test_render_writes_png_and_aovs(tmp_path):
+    out = tmp_path / "ref.png"
+    rc = main(
+        [
+            "render",
+            str(REPO / "examples" / "reference.toml"),
+            "-o",
+            str(out),
+            *SMALL,
+            "--aov",
+            "depth,normal,albedo",
+            "-q",
+        ]
+    )
+    assert rc == 0
+    from PIL import Image
+
+    assert Image.open(out).size == (96, 64)
+    depth = np.load(tmp_path / "ref.depth.npy")
+    assert depth.shape == (64, 96) and depth.dtype == np.float32
+    assert np.isfinite(depth).any() and np.isinf(depth).any()  # ground and sky
+    for name in ("depth", "normal", "albedo"):
+        assert (tmp_path / f"ref.{name}.png").is_file()
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+BAD_SCENES = {
+    "unknown key": (
+        "[render]\nwidht = 3\n",
+        "bad.toml: render.widht: unknown key (did you mean 'width'?)",
+    ),
+    "wrong type": (
+        '[camera]\nfov = "wide"\n',
+        "bad.toml: camera.fov: expected a number, got 'wide'",
+    ),
+    "out of range": (
+        '[[lights]]\ntype = "spot"\nouter = 120\n',
+        "bad.toml: lights[0].outer: expected a value < 90",
+    ),
+    "missing mesh": (
+        '[[objects]]\nmesh = "nowhere.obj"\n',
+        "bad.toml: objects[0].mesh: file not found",
+    ),
+    "bad toml": ("[camera\n", "bad.toml: invalid TOML"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_SCENES))
+def test_scene_errors_exit_2_with_one_line_and_no_output(tmp_path, case):
+    text, expected = BAD_SCENES[case]
+    (tmp_path / "bad.toml").write_text(text)
+    out = tmp_path / "out.png"
+    p = run("render", str(tmp_path / "bad.toml"), "-o", str(out))
+    assert p.returncode == 2
+    assert expected in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1 and "Traceback" not in p.stderr
+    assert list(tmp_path.iterdir()) == [tmp_path / "bad.toml"]  # nothing written
+
+
+def test_output_errors_exit_2(tmp_path):
+    scene = str(REPO / "examples" / "reference.toml")
+    p = run("render", scene, "-o", str(tmp_path / "out.xyz"))
+    assert p.returncode == 2 and "unsupported output format '.xyz'" in p.stderr
+    p = run("render", scene, "-o", str(tmp_path / "no" / "out.png"))
+    assert p.returncode == 2 and "does not exist" in p.stderr
+    p = run("render", scene, "-o", str(tmp_path / "o.png"), "--aov", "dept")
+    assert p.returncode == 2 and "unknown AOV 'dept'" in p.stderr
+    p = run("render", str(tmp_path / "none.toml"), "-o", str(tmp_path / "o.png"))
+    assert p.returncode == 2 and "scene file not found" in p.stderr
+    assert not list(tmp_path.iterdir())
+
+
+def test_demo_and_info(tmp_path):
+    out = tmp_path / "demo.png"
+    assert main(["demo", "-o", str(out), *SMALL, "-q"]) == 0
+    from PIL import Image
+
+    img = np.asarray(Image.open(out))
+    assert img.shape == (64, 96, 3) and img.std() > 10
+    p = run("info")
+    assert p.returncode == 0
+    for key in ("renderer", "gl version", "max texture size", "max samples", "backend"):
+        assert key in p.stdout
+
+
+def test_no_gl_gives_one_line_and_exit_2(monkeypatch, capsys):
+    import gloam.context as c
+
+    monkeypatch.setenv("GLOAM_BACKEND", "no-such-backend")
+    assert main(["info"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("gloam: error: no usable OpenGL 3.3 context") and "apt-get install" in err
+    assert "\n" not in err
+    assert c.default_backend() == "no-such-backend"
