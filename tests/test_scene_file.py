@@ -124,7 +124,9 @@ def test_invalid_toml_and_missing_file(tmp_path):
 
 def test_api_assignment_is_validated():
     s = gloam.Scene()
-    with pytest.raises(Exception):
+    from pydantic import ValidationError
+
+    with pytest.raises(ValidationError):
         s.render.width = 0
     s.render.width = 64
     assert s.render.width == 64

@@ -8,9 +8,13 @@ import gloam.shaderlib as sl
 from gloam.errors import ShaderCompileError
 
 CHUNKS = {
-    "main.frag": 'uniform float a;\n#include "inc.glsl"\nout vec4 c;\nvoid main() { c = vec4(f()); }\n',
+    "main.frag": (
+        'uniform float a;\n#include "inc.glsl"\nout vec4 c;\nvoid main() { c = vec4(f()); }\n'
+    ),
     "inc.glsl": "float f() {\n    return a;\n}\n",
-    "broken.frag": 'out vec4 c;\n#include "inc.glsl"\nvoid main() {\n    c = vec4(undeclared_thing);\n}\n',
+    "broken.frag": (
+        'out vec4 c;\n#include "inc.glsl"\nvoid main() {\n    c = vec4(undeclared_thing);\n}\n'
+    ),
     "cyc_a.glsl": '#include "cyc_b.glsl"\n',
     "cyc_b.glsl": '#include "cyc_a.glsl"\n',
 }
