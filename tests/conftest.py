@@ -64,3 +64,9 @@ def encode(linear) -> np.ndarray:
 
 
 __all__ = ["encode", "hit_plane_y0", "pixel_rays", "scene", "srgb_to_linear"]
+
+
+def scene_from_dict_at(toml_text: str, base_dir: Path) -> gloam.Scene:
+    from gloam.scene_file import tomllib
+
+    return gloam.scene_from_dict(tomllib.loads(toml_text), source="<doc>", base_dir=base_dir)

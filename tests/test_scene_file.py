@@ -135,3 +135,32 @@ def test_api_assignment_is_validated():
 def test_too_many_lights():
     lights = [{"type": "point"}] * 17
     assert "at most 16 non-ambient lights" in err({"lights": lights})
+
+
+def test_docs_complete_example_parses_and_renders(renderer, assets):
+    import re
+
+    from .conftest import scene_from_dict_at
+
+    text = (REPO / "docs" / "scene-format.md").read_text()
+    block = re.search(r"## Complete example\s+```toml\n(.*?)```", text, re.S).group(1)
+    s = scene_from_dict_at(block, REPO)
+    assert [o.name for o in s.objects] == ["ground", "box", "cow"]
+    img = renderer.render(s, width=64, height=36, samples=1)
+    assert img.std() > 5
+
+
+def test_readme_python_api_example_runs():
+    import re
+
+    text = (REPO / "README.md").read_text()
+    code = re.search(r"## Python API\s+```python\n(.*?)```", text, re.S).group(1)
+    code = code.replace(
+        '"examples/reference.toml"', repr(str(REPO / "examples" / "reference.toml"))
+    )
+    code = code.replace("gloam.render(scene)", "gloam.render(scene, width=64, height=36)")
+    code = code.replace("r.render_aovs(scene,", "r.render_aovs(scene, width=64, height=36, names=")
+    ns: dict = {}
+    exec(compile(code, "README.md", "exec"), ns)
+    assert ns["image"].shape == (360, 640, 3)
+    assert ns["aov"]["depth"].shape == (36, 64)
