@@ -27,6 +27,7 @@ from .errors import GloamError, SceneError
 from .meshes import MeshPart, load_mesh_file, primitive
 from .scene import PRIMITIVES, Camera, Scene, SceneObject, world_matrices
 from .shaderlib import ProgramCache
+from .shadows.maps import ShadowMaps
 from .transforms import normal_matrix
 
 GL_FRAMEBUFFER_SRGB = 0x8DB9
@@ -83,6 +84,12 @@ class Draw:
 
 
 @dataclass
+class _ShadowState:
+    defines: dict[str, object]
+    uniforms: dict[str, object]
+
+
+@dataclass
 class _Target:
     size: tuple[int, int]
     samples: int
@@ -109,8 +116,10 @@ class Renderer:
         self._meshes: dict[tuple, list[_GpuPart]] = {}
         self._textures: dict[object, object] = {}
         self._targets: dict[tuple, _Target] = {}
-        #: counters a test or a benchmark can read (frames, draws, passes ...)
+        #: counters a test or a benchmark can read (frames, draws, shadow_passes ...)
         self.stats: Counter = Counter()
+        self.max_texture_size = int(self.ctx.info["GL_MAX_TEXTURE_SIZE"])
+        self.shadow_maps = ShadowMaps(self)
         self._closed = False
 
     # --- lifetime ---------------------------------------------------------------
@@ -127,6 +136,7 @@ class Renderer:
         if self._closed:
             return
         self.ctx.__enter__()
+        self.shadow_maps.release()
         for parts in self._meshes.values():
             for gpu in parts:
                 gpu.release()
@@ -270,14 +280,20 @@ class Renderer:
     # --- uniforms -------------------------------------------------------------------
 
     @staticmethod
-    def _set(prog, name: str, value) -> None:
+    def set_uniform(prog, name: str, value) -> None:
+        """Set a uniform if the program has it: bytes are written as they are, a
+        numpy 4x4 / 3x3 array is a matrix for column vectors (transposed for GL)."""
         u = prog.get(name, None)
         if u is None:
             return
+        if isinstance(value, np.ndarray):
+            value = np.ascontiguousarray(value.T, dtype="f4").tobytes()
         if isinstance(value, bytes):
             u.write(value)
         else:
             u.value = value
+
+    _set = set_uniform
 
     def _light_uniforms(self, scene: Scene) -> tuple[dict[str, object], int]:
         ambient = np.zeros(3)
@@ -317,7 +333,7 @@ class Renderer:
         w = int(width or scene.render.width)
         h = int(height or scene.render.height)
         s = int(samples or scene.render.samples)
-        limit = int(self.info()["max_texture_size"])
+        limit = self.max_texture_size
         if w > limit or h > limit:
             raise GloamError(f"image size {w}x{h} exceeds this GL's maximum of {limit}")
         if s > self.ctx.max_samples:
@@ -346,6 +362,7 @@ class Renderer:
         w, h, s = self._settings(scene, width, height, samples)
         camera = camera or scene.camera
         draws = self.draws(scene)
+        shadow = self._shadow_state(scene, draws)
         target = self._target(w, h, s)
         ctx = self.ctx
         view = cam.view_matrix(camera)
@@ -366,17 +383,19 @@ class Renderer:
             "u_ortho": camera.type == "orthographic",
             "u_view_dir": tuple(map(float, cam.forward(camera))),
             **lights,
+            **shadow.uniforms,
         }
         for d in draws:
             if shading == "bare":
                 prog = self.programs.get("mesh.vert", "bare.frag")
             else:
-                defines: dict[str, object] = {"NUM_LIGHTS": n_lights}
+                defines: dict[str, object] = {"NUM_LIGHTS": n_lights, **shadow.defines}
                 if d.texture is not None:
                     defines["HAS_DIFFUSE_MAP"] = True
                 prog = self.programs.get("mesh.vert", "forward.frag", defines)
             for name, value in frame.items():
                 self._set(prog, name, value)
+            self._set(prog, "u_receive_shadows", bool(d.obj.receive_shadows))
             self._draw_object(prog, d)
         if target.resolve is not target.fbo:
             ctx.copy_framebuffer(target.resolve, target.fbo)
@@ -385,6 +404,22 @@ class Renderer:
         self.stats["frames"] += 1
         image = np.frombuffer(data, np.uint8).reshape(h, w, 3)
         return np.ascontiguousarray(image[::-1])  # GL rows are bottom-up: flip once, here
+
+    def _shadow_state(self, scene: Scene, draws: list[Draw]) -> _ShadowState:
+        """Shadow buffers brought up to date, and the defines and uniforms that use them.
+
+        Slot codes per non-ambient light (shadows.glsl): >= 0 shadow-buffer slot,
+        -1 none."""
+        slots = self.shadow_maps.update(scene, draws)
+        slot_of = {i: k for k, (i, _m) in enumerate(slots)}
+        codes = [
+            slot_of.get(i, -1) for i, light in enumerate(scene.lights) if light.type != "ambient"
+        ]
+        if not slots:
+            return _ShadowState({}, {})
+        uniforms = self.shadow_maps.uniforms(slots)
+        uniforms["u_light_shadow_slot"] = np.array(codes, "i4").tobytes()
+        return _ShadowState({"USE_SHADOW_MAPS": True, "SHADOW_SLOTS": len(slots)}, uniforms)
 
     def _draw_object(self, prog, d: Draw) -> None:
         mat = d.obj.material

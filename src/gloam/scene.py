@@ -84,19 +84,66 @@ class Camera(Model):
         return self
 
 
+SHADOW_TECHNIQUES = ("map", "planar", "raytraced")
+SHADOW_FILTERS = ("hard", "pcf", "pcss")
+
+
+class Shadow(Model):
+    """How a light casts shadows (``shadow = { ... }`` in a light's table).
+
+    Bias values are in world units scaled as documented in docs/scene-format.md."""
+
+    technique: Literal["map", "planar", "raytraced"] = "map"
+    filter: Literal["hard", "pcf", "pcss"] = "pcf"
+    size: int = Field(2048, ge=16, description="shadow-buffer size in texels (per cube face)")
+    bias: float = Field(
+        0.0005, ge=0.0, le=1.0, description="constant depth bias (light depth 0..1)"
+    )
+    slope_bias: float = Field(1.5, ge=0.0, le=100.0, description="polygon-offset slope factor")
+    normal_bias: float = Field(1.0, ge=0.0, le=100.0, description="normal offset, in texels")
+    pcf_radius: float = Field(1.5, ge=0.0, le=64.0, description="PCF radius in texels")
+    samples: int = Field(
+        16, ge=1, le=4096, description="PCF/PCSS taps (<= 32) or ray-traced samples per pixel"
+    )
+    cull: Literal["none", "front", "back"] = Field("none", description="shadow-pass face culling")
+    receiver: str | None = Field(None, description="planar: name of the receiving planar object")
+    seed: int = Field(0, ge=0, description="raytraced: random seed")
+
+    @model_validator(mode="after")
+    def _check(self) -> Shadow:
+        if self.technique in ("map",) and self.filter != "hard" and self.samples > 32:
+            raise ValueError(f"samples: at most 32 taps for filter '{self.filter}'")
+        if self.technique == "planar" and self.receiver is None:
+            raise ValueError("receiver: planar shadows need the name of their receiver object")
+        if self.technique != "planar" and self.receiver is not None:
+            raise ValueError("receiver applies to technique 'planar' only")
+        return self
+
+
 class _LightBase(Model):
     color: Color = (1.0, 1.0, 1.0)
     intensity: float = Field(1.0, ge=0.0)
     name: str | None = None
+    shadow: Shadow | None = Field(None, description="shadow casting; none by default")
 
 
 class AmbientLight(_LightBase):
     type: Literal["ambient"] = "ambient"
 
+    @field_validator("shadow")
+    @classmethod
+    def _no_shadow(cls, v):
+        if v is not None:
+            raise ValueError("ambient lights cast no shadows")
+        return v
+
 
 class DirectionalLight(_LightBase):
     type: Literal["directional"] = "directional"
     direction: Vec3 = Field((0.0, -1.0, 0.0), description="the way the light travels")
+    angle: float = Field(
+        0.0, ge=0.0, le=30.0, description="angular diameter, degrees (soft shadows)"
+    )
 
     @field_validator("direction")
     @classmethod
@@ -107,6 +154,7 @@ class DirectionalLight(_LightBase):
 class PointLight(_LightBase):
     type: Literal["point"] = "point"
     position: Vec3 = (0.0, 5.0, 0.0)
+    radius: float = Field(0.0, ge=0.0, description="spherical light radius (soft shadows)")
     attenuation: tuple[
         Annotated[float, Field(ge=0.0)],
         Annotated[float, Field(ge=0.0)],
@@ -189,6 +237,8 @@ class SceneObject(Model):
     rings: int | None = Field(None, ge=2, le=4096)
     smooth: bool = Field(True, description="normals computed when missing: smooth or flat")
     visible: bool = True
+    cast_shadows: bool = True
+    receive_shadows: bool = True
     material: Material = Field(default_factory=Material)
 
     @model_validator(mode="after")
@@ -234,6 +284,21 @@ class Scene(Model):
         for i, o in enumerate(self.objects):
             if o.parent is not None and o.parent not in known:
                 raise ValueError(f"objects[{i}].parent: no object is named {o.parent!r}")
+        for i, light in enumerate(self.lights):
+            sh = getattr(light, "shadow", None)
+            if sh is None:
+                continue
+            if sh.receiver is not None:
+                if sh.receiver not in known:
+                    raise ValueError(
+                        f"lights[{i}].shadow.receiver: no object is named {sh.receiver!r}"
+                    )
+                rec = self.object(sh.receiver)
+                if rec.mesh != "plane":
+                    raise ValueError(
+                        f"lights[{i}].shadow.receiver: {sh.receiver!r} is not planar "
+                        f"(mesh {rec.mesh!r}; planar shadows need a 'plane' receiver)"
+                    )
         return self
 
     def resolve(self, path: str) -> Path:

@@ -1,0 +1,308 @@
+"""The shadow buffer (shadow mapping) for directional, spot and point lights.
+
+Per shadowed light, one depth texture rendered from the light (the lecture's
+"position a camera at the light source"): an orthographic view for directional
+lights, fitted to the shadow casters and receivers; a perspective view of the
+cone for spot lights; six 90-degree views in a 3x2 atlas for point lights.
+Buffers are cached: re-rendered only when the light or a shadow caster
+changes, never when only the camera moves ("in animations, shadow buffer
+loaded once"); ``Renderer.stats["shadow_passes"]`` counts the renders.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import GloamError
+from ..transforms import look_at, orthographic, perspective
+
+MAX_SHADOW_MAPS = 4
+FILTERS = {"hard": 0, "pcf": 1, "pcss": 2}
+# cube faces: (direction, up) -- the face is chosen by the major axis of P - light
+CUBE_FACES = (
+    ((1, 0, 0), (0, -1, 0)),
+    ((-1, 0, 0), (0, -1, 0)),
+    ((0, 1, 0), (0, 0, 1)),
+    ((0, -1, 0), (0, 0, -1)),
+    ((0, 0, 1), (0, -1, 0)),
+    ((0, 0, -1), (0, -1, 0)),
+)
+
+
+def _corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    return np.array(
+        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
+
+
+def world_bounds(draw) -> tuple[np.ndarray, np.ndarray]:
+    lo, hi = draw.gpu.part.bounds()
+    c = _corners(lo.astype(float), hi.astype(float))
+    w = c @ draw.model[:3, :3].T + draw.model[:3, 3]
+    return w.min(0), w.max(0)
+
+
+def _any_up(d: np.ndarray) -> np.ndarray:
+    return (
+        np.array([0.0, 0.0, 1.0])
+        if abs(d[1]) > 0.99 * np.linalg.norm(d)
+        else np.array([0.0, 1.0, 0.0])
+    )
+
+
+@dataclass
+class ShadowView:
+    view: np.ndarray
+    proj: np.ndarray
+    tile: tuple[float, float, float, float]  # atlas uv offset xy, scale zw
+    viewport: tuple[int, int, int, int]
+
+
+@dataclass
+class LightFrustum:
+    """Where a light's shadow buffer looks from: its views and depth range."""
+
+    views: list[ShadowView]
+    perspective: bool
+    near: float
+    far: float
+    texel: float  # world size of a texel: per unit distance (perspective) or absolute
+    light_size: float  # PCSS light size in the view's uv units (see shadow_map.glsl)
+    atlas: tuple[int, int]  # texture size (w, h)
+    light_vec: tuple[float, float, float]  # position, or direction towards the light
+
+
+def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
+    """The shadow views of a light, fitted to the casters' and receivers' bounds."""
+    los = np.array([b[0] for b in casters + receivers])
+    his = np.array([b[1] for b in casters + receivers])
+    all_corners = _corners(los.min(0), his.max(0))
+    if light.type == "directional":
+        d = np.asarray(light.direction, float)
+        d /= np.linalg.norm(d)
+        centre = (los.min(0) + his.max(0)) / 2
+        radius = np.linalg.norm(his.max(0) - los.min(0)) / 2 + 1e-3
+        view = look_at(centre - d * radius * 2, centre, _any_up(d))
+
+        def extent(bounds):
+            pts = np.concatenate([_corners(lo, hi) for lo, hi in bounds])
+            e = pts @ view[:3, :3].T + view[:3, 3]
+            return e.min(0), e.max(0)
+
+        clo, chi = extent(casters)
+        rlo, rhi = extent(receivers) if receivers else (clo, chi)
+        lo = np.maximum(clo, rlo)[:2]
+        hi = np.minimum(chi, rhi)[:2]
+        if (hi <= lo).any():  # casters and receivers do not overlap: any small box
+            lo, hi = clo[:2], chi[:2]
+        pad = (hi - lo).max() * 0.01 + 1e-4
+        lo, hi = lo - pad, hi + pad
+        alo, ahi = extent([(los.min(0), his.max(0))])
+        near, far = max(-ahi[2] - radius * 0.01, 1e-4), -alo[2] + radius * 0.01
+        proj = orthographic(lo[0], hi[0], lo[1], hi[1], near, far)
+        width = float(max(hi[0] - lo[0], hi[1] - lo[1]))
+        if hi[0] - lo[0] != hi[1] - lo[1]:  # square texels: grow the short side
+            c = (lo + hi) / 2
+            lo, hi = c - width / 2, c + width / 2
+            proj = orthographic(lo[0], hi[0], lo[1], hi[1], near, far)
+        tan_half = math.tan(math.radians(light.angle) / 2)
+        return LightFrustum(
+            [ShadowView(view, proj, (0, 0, 1, 1), (0, 0, size, size))],
+            False,
+            near,
+            far,
+            width / size,
+            tan_half / width,
+            (size, size),
+            tuple(-d),
+        )
+    pos = np.asarray(light.position, float)
+    dists = np.linalg.norm(all_corners - pos, axis=1)
+    far = float(dists.max()) * 1.05 + 1e-3
+    # near: the closest caster (distance from the light to its box), for depth
+    # precision and the PCSS blocker search; never below far / 1000
+    to_box = [np.linalg.norm(np.maximum(np.maximum(lo - pos, 0), pos - hi)) for lo, hi in casters]
+    near = max(min(to_box) * 0.95, far * 1e-3, 1e-3)
+    if light.type == "spot":
+        axis = np.asarray(light.axis(), float)
+        fov = min(2 * light.outer + 2.0, 179.0)
+        view = look_at(pos, pos + axis, _any_up(axis))
+        proj = perspective(fov, 1.0, near, far)
+        half = math.tan(math.radians(fov) / 2)
+        return LightFrustum(
+            [ShadowView(view, proj, (0, 0, 1, 1), (0, 0, size, size))],
+            True,
+            near,
+            far,
+            2 * half / size,
+            light.radius / (2 * half),
+            (size, size),
+            tuple(pos),
+        )
+    proj = perspective(90.0, 1.0, near, far)
+    views = []
+    for k, (d, up) in enumerate(CUBE_FACES):
+        tx, ty = k % 3, k // 3
+        view = look_at(pos, pos + np.asarray(d, float), up)
+        views.append(
+            ShadowView(
+                view, proj, (tx / 3, ty / 2, 1 / 3, 1 / 2), (tx * size, ty * size, size, size)
+            )
+        )
+    return LightFrustum(
+        views, True, near, far, 2.0 / size, light.radius / 2.0, (3 * size, 2 * size), tuple(pos)
+    )
+
+
+@dataclass
+class ShadowMap:
+    """One light's shadow buffer and its GL objects."""
+
+    key: str
+    frustum: LightFrustum
+    texture: object
+    fbo: object
+    cmp: object  # sampler with depth comparison
+    raw: object  # sampler returning depth
+    shadow: object  # the light's Shadow settings
+    extra: list = field(default_factory=list)
+
+    def release(self) -> None:
+        for r in (self.cmp, self.raw, self.fbo, self.texture, *self.extra):
+            r.release()
+
+
+def _caster_signature(draws) -> str:
+    h = hashlib.sha1()
+    for d in draws:
+        h.update(repr((id(d.gpu), d.obj.cast_shadows, d.obj.visible)).encode())
+        h.update(np.ascontiguousarray(d.model, dtype="f8").tobytes())
+    return h.hexdigest()
+
+
+class ShadowMaps:
+    """The renderer's shadow buffers, one per shadow-mapped light, cached."""
+
+    def __init__(self, renderer) -> None:
+        self.r = renderer
+        self.maps: dict[int, ShadowMap] = {}  # light index -> map
+
+    def release(self) -> None:
+        for m in self.maps.values():
+            m.release()
+        self.maps.clear()
+
+    def update(self, scene, draws) -> list[tuple[int, ShadowMap]]:
+        """Render the shadow buffers that are out of date; (light index, map) per slot."""
+        lights = [
+            (i, light)
+            for i, light in enumerate(scene.lights)
+            if getattr(light, "shadow", None) is not None and light.shadow.technique == "map"
+        ]
+        if len(lights) > MAX_SHADOW_MAPS:
+            raise GloamError(
+                f"{scene.source}: at most {MAX_SHADOW_MAPS} lights with technique 'map', "
+                f"got {len(lights)}"
+            )
+        casters = [d for d in draws if d.obj.cast_shadows]
+        receivers = [world_bounds(d) for d in draws if d.obj.receive_shadows]
+        caster_bounds = [world_bounds(d) for d in casters]
+        signature = _caster_signature(casters)
+        out = []
+        for i, light in lights:
+            sh = light.shadow
+            limit = int(self.r.max_texture_size)
+            atlas = sh.size * (3 if light.type == "point" else 1)
+            if atlas > limit:
+                what = "3 x size (point-light atlas)" if light.type == "point" else "size"
+                raise GloamError(
+                    f"{scene.source}: lights[{i}].shadow.size: {what} = {atlas} exceeds this "
+                    f"GL's maximum texture size {limit}"
+                )
+            key = light.model_dump_json() + signature
+            m = self.maps.get(i)
+            if m is None or m.key != key:
+                if m is not None:
+                    m.release()
+                if not caster_bounds:
+                    m = None
+                    self.maps.pop(i, None)
+                    continue
+                m = self.maps[i] = self._render(light, key, casters, caster_bounds, receivers)
+            out.append((i, m))
+        for i in [k for k in self.maps if k not in dict(lights)]:
+            self.maps.pop(i).release()
+        return out
+
+    def _render(self, light, key, casters, caster_bounds, receivers) -> ShadowMap:
+        ctx = self.r.ctx
+        sh = light.shadow
+        fr = light_frustum(light, sh.size, caster_bounds, receivers)
+        tex = ctx.depth_texture(fr.atlas)
+        fbo = ctx.framebuffer(depth_attachment=tex)
+        cmp = ctx.sampler(texture=tex, compare_func="<=", repeat_x=False, repeat_y=False)
+        raw = ctx.sampler(
+            texture=tex,
+            compare_func="",
+            filter=(ctx.NEAREST, ctx.NEAREST),
+            repeat_x=False,
+            repeat_y=False,
+        )
+        prog = self.r.programs.get("mesh.vert", "depth.frag")
+        fbo.use()
+        fbo.clear(depth=1.0)  # the lecture: initialize each element to 1.0
+        ctx.enable_only(ctx.DEPTH_TEST | (ctx.CULL_FACE if sh.cull != "none" else 0))
+        if sh.cull != "none":
+            ctx.cull_face = sh.cull
+        ctx.polygon_offset = (sh.slope_bias, 1.0 if sh.slope_bias > 0 else 0.0)
+        for v in fr.views:
+            ctx.viewport = v.viewport
+            ctx.scissor = v.viewport
+            self.r.set_uniform(prog, "u_view", v.view)
+            self.r.set_uniform(prog, "u_proj", v.proj)
+            for d in casters:
+                self.r.set_uniform(prog, "u_model", d.model)
+                d.gpu.vao(ctx, prog).render()
+        ctx.scissor = None
+        ctx.polygon_offset = (0.0, 0.0)
+        self.r.stats["shadow_passes"] += 1
+        return ShadowMap(key, fr, tex, fbo, cmp, raw, sh)
+
+    def uniforms(self, slots: list[tuple[int, ShadowMap]]) -> dict[str, object]:
+        """Uniform values for shadow_map.glsl, and texture units bound from unit 1."""
+        base, faces, params, sizes, lightv, texel, mats, tiles = [], [], [], [], [], [], [], []
+        u: dict[str, object] = {}
+        for k, (_i, m) in enumerate(slots):
+            fr, sh = m.frustum, m.shadow
+            base.append(len(mats))
+            faces.append(len(fr.views))
+            taps = 1 if sh.filter == "hard" else min(sh.samples, 32)
+            params.append((sh.bias, sh.normal_bias, FILTERS[sh.filter], taps))
+            sizes.append((sh.pcf_radius, fr.light_size, fr.near, fr.far))
+            lightv.append((*fr.light_vec, 1.0 if fr.perspective else 0.0))
+            texel.append(fr.texel)
+            for v in fr.views:
+                mats.append(np.ascontiguousarray((v.proj @ v.view).T, dtype="f4"))
+                tiles.append(v.tile)
+            unit = 1 + 2 * k
+            m.cmp.use(unit)
+            m.raw.use(unit + 1)
+            u[f"u_shadow_cmp_{k}"] = unit
+            u[f"u_shadow_raw_{k}"] = unit + 1
+        if slots:
+            while len(mats) < 6 * len(slots):  # the arrays are sized SHADOW_SLOTS * 6
+                mats.append(np.zeros((4, 4), "f4"))
+                tiles.append((0.0, 0.0, 0.0, 0.0))
+            u["u_shadow_base"] = np.array(base, "i4").tobytes()
+            u["u_shadow_faces"] = np.array(faces, "i4").tobytes()
+            u["u_shadow_params"] = np.array(params, "f4").tobytes()
+            u["u_shadow_size"] = np.array(sizes, "f4").tobytes()
+            u["u_shadow_light"] = np.array(lightv, "f4").tobytes()
+            u["u_shadow_texel"] = np.array(texel, "f4").tobytes()
+            u["u_shadow_matrix"] = np.concatenate(mats).tobytes()
+            u["u_shadow_tile"] = np.array(tiles, "f4").tobytes()
+        return u
