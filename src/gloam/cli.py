@@ -51,7 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=_aov_list,
         default=[],
         metavar="NAMES",
-        help="also write buffers: comma list of depth, normal, albedo, position "
+        help="also write buffers: comma list of depth, normal, albedo, position, visibility "
         "(OUT.NAME.npy float data and OUT.NAME.png preview)",
     )
     r.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")

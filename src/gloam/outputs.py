@@ -28,6 +28,8 @@ def aov_preview(name: str, data: np.ndarray) -> np.ndarray:
         return out
     if name == "normal":
         return np.round((np.nan_to_num(data) * 0.5 + 0.5).clip(0, 1) * 255).astype(np.uint8)
+    if name.startswith("visibility"):
+        return np.round(np.clip(data, 0, 1) * 255).astype(np.uint8)
     if name == "albedo":
         return linear_to_srgb8(np.nan_to_num(data))
     # position and anything else: min-max per channel
@@ -38,7 +40,7 @@ def aov_preview(name: str, data: np.ndarray) -> np.ndarray:
 
 def check_outputs(out: str | Path, aovs=()) -> Path:
     p = check_output_path(out)
-    for name in aovs:
+    for name in aovs:  # (visibility expands to visibilityN: checked by the same rule)
         for q in aov_paths(p, name):
             check_output_path(q, {q.suffix: q.suffix})
     return p

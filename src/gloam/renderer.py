@@ -32,7 +32,7 @@ from .transforms import normal_matrix
 
 GL_FRAMEBUFFER_SRGB = 0x8DB9
 GL_SRGB8_ALPHA8 = 0x8C43
-AOV_NAMES = ("depth", "normal", "albedo", "position")
+AOV_NAMES = ("depth", "normal", "albedo", "position", "visibility")
 SHADINGS = ("blinn-phong", "bare")
 
 
@@ -455,7 +455,9 @@ class Renderer:
         """Float buffers, one sample per pixel centre, row 0 at the top:
         ``depth`` (H, W) linear view depth (-z_eye; inf where no surface),
         ``normal`` (H, W, 3) unit world normal, ``albedo`` (H, W, 3) linear,
-        ``position`` (H, W, 3) world position (nan where no surface)."""
+        ``position`` (H, W, 3) world position (nan where no surface),
+        ``visibility`` -> one ``visibilityN`` (H, W) array in [0, 1] per non-ambient
+        light N (its index in ``scene.lights``), 1 where no surface is."""
         unknown = [n for n in names if n not in AOV_NAMES]
         if unknown:
             raise GloamError(f"unknown AOV {unknown[0]!r} (expected: {', '.join(AOV_NAMES)})")
@@ -463,32 +465,24 @@ class Renderer:
         w, h, _ = self._settings(scene, width, height, 1)
         camera = camera or scene.camera
         ctx = self.ctx
-        size = (w, h)
-        depth_tex = ctx.texture(size, 1, dtype="f4")
-        others = [ctx.texture(size, 4, dtype="f4") for _ in range(3)]
-        zbuf = ctx.depth_renderbuffer(size)
-        fbo = ctx.framebuffer([depth_tex, *others], zbuf)
-        try:
-            fbo.use()
-            ctx.viewport = (0, 0, w, h)
-            ctx.enable_only(ctx.DEPTH_TEST)
-            ctx.disable_direct(GL_FRAMEBUFFER_SRGB)
-            fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-            frame = {
-                "u_view": _mat4(cam.view_matrix(camera)),
-                "u_proj": _mat4(cam.projection_matrix(camera, w / h)),
-            }
-            for d in self.draws(scene):
-                defines = {"HAS_DIFFUSE_MAP": True} if d.texture is not None else {}
-                prog = self.programs.get("mesh.vert", "aov.frag", defines)
-                for name, value in frame.items():
-                    self._set(prog, name, value)
-                self._draw_object(prog, d)
-            bufs = [np.frombuffer(depth_tex.read(), "f4").reshape(h, w)[::-1]]
-            bufs += [np.frombuffer(t.read(), "f4").reshape(h, w, 4)[::-1] for t in others]
-        finally:
-            for r in (fbo, zbuf, depth_tex, *others):
-                r.release()
+        fbo, depth_tex, *others = self._float_target(w, h, 4)
+        fbo.use()
+        ctx.viewport = (0, 0, w, h)
+        ctx.enable_only(ctx.DEPTH_TEST)
+        ctx.disable_direct(GL_FRAMEBUFFER_SRGB)
+        fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        frame = {
+            "u_view": _mat4(cam.view_matrix(camera)),
+            "u_proj": _mat4(cam.projection_matrix(camera, w / h)),
+        }
+        for d in self.draws(scene):
+            defines = {"HAS_DIFFUSE_MAP": True} if d.texture is not None else {}
+            prog = self.programs.get("mesh.vert", "aov.frag", defines)
+            for name, value in frame.items():
+                self._set(prog, name, value)
+            self._draw_object(prog, d)
+        bufs = [np.frombuffer(depth_tex.read(), "f4").reshape(h, w)[::-1]]
+        bufs += [np.frombuffer(t.read(), "f4").reshape(h, w, 4)[::-1] for t in others]
         covered = bufs[1][..., 3] > 0.5
         out: dict[str, np.ndarray] = {}
         if "depth" in names:
@@ -498,5 +492,54 @@ class Renderer:
                 arr = np.array(buf[..., :3])
                 arr[~covered] = np.nan if name == "position" else 0.0
                 out[name] = arr
+        if "visibility" in names:
+            out.update(self._render_visibility(scene, camera, w, h, covered))
         self.stats["aov_frames"] += 1
         return out
+
+    def _render_visibility(self, scene, camera, w, h, covered) -> dict[str, np.ndarray]:
+        ctx = self.ctx
+        draws = self.draws(scene)
+        shadow = self._shadow_state(scene, draws)
+        lights, n_lights = self._light_uniforms(scene)
+        fbo, tex = self._float_target(w, h, 1)
+        frame = {
+            "u_view": _mat4(cam.view_matrix(camera)),
+            "u_proj": _mat4(cam.projection_matrix(camera, w / h)),
+            **lights,
+            **shadow.uniforms,
+        }
+        out: dict[str, np.ndarray] = {}
+        lit = [i for i, light in enumerate(scene.lights) if light.type != "ambient"]
+        for k, index in enumerate(lit):
+            fbo.use()
+            ctx.viewport = (0, 0, w, h)
+            ctx.enable_only(ctx.DEPTH_TEST)
+            fbo.clear(1.0, 0.0, 0.0, 0.0, depth=1.0)
+            for d in draws:
+                defines = {"NUM_LIGHTS": n_lights, "VISIBILITY_OUTPUT": True, **shadow.defines}
+                prog = self.programs.get("mesh.vert", "forward.frag", defines)
+                for name, value in frame.items():
+                    self._set(prog, name, value)
+                self._set(prog, "u_visibility_light", k)
+                self._set(prog, "u_receive_shadows", bool(d.obj.receive_shadows))
+                self._draw_object(prog, d)
+            vis = np.frombuffer(tex.read(), "f4").reshape(h, w)[::-1]
+            out[f"visibility{index}"] = np.where(covered, vis, 1.0).astype("f4")
+        return out
+
+    def _float_target(self, w: int, h: int, layers: int) -> list:
+        """A cached float framebuffer: [fbo, R32F texture, (layers - 1) RGBA32F textures].
+
+        Cached rather than released after use: moderngl restores the previous
+        framebuffer binding when it creates one, and a deleted one is an error."""
+        key = ("float", w, h, layers)
+        target = self._targets.get(key)
+        if target is None:
+            ctx = self.ctx
+            texs = [ctx.texture((w, h), 1, dtype="f4")]
+            texs += [ctx.texture((w, h), 4, dtype="f4") for _ in range(layers - 1)]
+            zbuf = ctx.depth_renderbuffer((w, h))
+            fbo = ctx.framebuffer(texs, zbuf)
+            target = self._targets[key] = _Target((w, h), 1, fbo, [fbo, *texs], [fbo, zbuf, *texs])
+        return target.resolve

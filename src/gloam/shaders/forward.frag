@@ -13,12 +13,19 @@ uniform bool u_ortho;         // orthographic camera: V is the camera axis
 uniform vec3 u_view_dir;      // unit camera forward, world (orthographic V = -u_view_dir)
 
 out vec4 frag_color;
+#ifdef VISIBILITY_OUTPUT
+uniform int u_visibility_light;   // the visibility AOV: which light (lights.glsl index)
+#endif
 
 #include "material.glsl"
 #include "blinn_phong.glsl"
 
 void main() {
     Surface s = material_surface(v_normal);
+#ifdef VISIBILITY_OUTPUT
+    frag_color = vec4(light_visibility(u_visibility_light, v_world, s.normal), 0.0, 0.0, 1.0);
+    return;
+#endif
     vec3 V = u_ortho ? -u_view_dir : normalize(u_eye - v_world);
     vec3 color = shade_blinn_phong(s, v_world, V);
     // [environment mapping chunk]

@@ -124,9 +124,16 @@ def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
     dists = np.linalg.norm(all_corners - pos, axis=1)
     far = float(dists.max()) * 1.05 + 1e-3
     # near: the closest caster (distance from the light to its box), for depth
-    # precision and the PCSS blocker search; never below far / 1000
+    # precision and the PCSS blocker search; never below far / 1000. The near
+    # plane cuts the view axis: a point at distance r inside a frustum of
+    # half-angle a can be as close as r cos(a) along it (a = 45 deg per cube face).
     to_box = [np.linalg.norm(np.maximum(np.maximum(lo - pos, 0), pos - hi)) for lo, hi in casters]
-    near = max(min(to_box) * 0.95, far * 1e-3, 1e-3)
+    half = (
+        math.radians(min(light.outer + 1.0, 89.0))
+        if light.type == "spot"
+        else math.atan(math.sqrt(2.0))
+    )  # a cube face's corner direction is 54.7 deg off its axis
+    near = max(min(to_box) * math.cos(half) * 0.95, far * 1e-3, 1e-3)
     if light.type == "spot":
         axis = np.asarray(light.axis(), float)
         fov = min(2 * light.outer + 2.0, 179.0)

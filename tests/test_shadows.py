@@ -1,0 +1,143 @@
+"""Shadow buffers: caching, errors, and agreement with the ray-traced reference."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import gloam
+
+from .conftest import scene
+
+W, H = 320, 180  # the reference view at quarter resolution (tests stay fast)
+
+
+def reference(light: dict, **render) -> gloam.Scene:
+    """The issue's reference scene with one shadowing light (samples = 1)."""
+    return scene(
+        render={"width": W, "height": H, "samples": 1, **render},
+        camera={"position": [4, 3, 6], "target": [0, 0.5, 0], "fov": 45},
+        lights=[{"type": "ambient", "color": [0.05, 0.05, 0.05]}, light],
+        objects=[
+            {"name": "ground", "mesh": "plane", "size": 10},
+            {"name": "box", "mesh": "cube", "position": [0, 0.5, 0]},
+            {"name": "ball", "mesh": "sphere", "radius": 0.5, "position": [1.5, 0.5, 0.5]},
+        ],
+    )
+
+
+POINT = {"type": "point", "position": [-3, 4, -2], "intensity": 25}
+SPOT = {
+    "type": "spot",
+    "position": [-3, 4, -2],
+    "target": [0, 0, 0],
+    "inner": 35,
+    "outer": 40,
+    "intensity": 25,
+}
+SUN = {"type": "directional", "direction": [1, -2, 1]}
+
+
+def ground_mask(renderer, s):
+    pos = renderer.render_aovs(s, ["position"])["position"]
+    return np.abs(pos[..., 1]) < 1e-3  # the visible ground (y = 0)
+
+
+@pytest.mark.parametrize("light", [POINT, SPOT, SUN], ids=["point", "spot", "directional"])
+def test_hard_shadow_map_matches_ray_traced(renderer, light):
+    from gloam.shadows.metrics import compare_visibility
+    from gloam.shadows.raytraced import visibility_from_renderer
+
+    s = reference({**light, "shadow": {"filter": "hard"}})
+    vis = renderer.render_aovs(s, ["visibility"])["visibility1"]
+    ref = visibility_from_renderer(renderer, s, 1, samples=1)
+    m = compare_visibility(vis, ref, ground_mask(renderer, s))
+    assert (ref[ground_mask(renderer, s)] < 0.5).mean() > 0.02  # there is a shadow to match
+    assert m["iou"] >= 0.97, m
+    assert m["false_shadow_rate"] <= 0.005, m  # no acne
+    assert m["missed_shadow_rate"] <= 0.03, m  # no visible peter-panning
+
+
+def test_soft_shadows_pcss_against_ray_traced_estimate(renderer):
+    from gloam.shadows.raytraced import visibility_from_renderer
+
+    s = reference({**POINT, "radius": 0.3, "shadow": {"filter": "pcss", "samples": 32}})
+    vis = renderer.render_aovs(s, ["visibility"])["visibility1"]
+    ref = visibility_from_renderer(renderer, s, 1, samples=64, seed=1)
+    mask = ground_mask(renderer, s)
+    mae = float(np.abs(vis - ref)[mask].mean())
+    assert mae <= 0.05, mae
+    penumbra = mask & (vis > 0.05) & (vis < 0.95)
+    assert penumbra.sum() > 200  # soft edges exist
+
+
+def test_shadow_buffer_rendered_once_for_a_camera_only_animation(renderer):
+    s = reference({**POINT, "shadow": {"filter": "pcf"}})
+    s.lights.append(gloam.DirectionalLight(direction=(1, -2, 1), shadow={"filter": "hard"}))
+    before = renderer.stats["shadow_passes"]
+    for k in range(30):
+        cam = s.camera.model_copy(update={"position": (4 - 0.1 * k, 3, 6)})
+        renderer.render(s, cam)
+    assert renderer.stats["shadow_passes"] - before == 2  # one per light
+    s.lights[1].position = (-3, 4.5, -2)  # moving a light re-renders its buffer only
+    renderer.render(s)
+    assert renderer.stats["shadow_passes"] - before == 3
+    s.objects[1].position = (0, 0.6, 0)  # moving a caster re-renders both
+    renderer.render(s)
+    assert renderer.stats["shadow_passes"] - before == 5
+
+
+def test_shadows_darken_to_ambient_and_opt_out(renderer):
+    s = reference({**SUN, "shadow": {"filter": "hard"}})
+    lit = renderer.render(s).astype(int)
+    s.objects[0].receive_shadows = False
+    unshadowed = renderer.render(s).astype(int)
+    assert np.abs(lit - unshadowed).max() > 100
+    s.objects[0].receive_shadows = True
+    s.objects[1].cast_shadows = s.objects[2].cast_shadows = False
+    assert np.array_equal(renderer.render(s), unshadowed)
+
+
+def test_pcf_radius_is_a_uniform_not_a_recompile(renderer):
+    s = reference({**SUN, "shadow": {"filter": "pcf", "pcf_radius": 1}})
+    a = renderer.render(s)
+    n = len(renderer.programs._programs)
+    s.lights[1].shadow.pcf_radius = 6
+    b = renderer.render(s)
+    assert len(renderer.programs._programs) == n
+    assert not np.array_equal(a, b)
+
+
+@pytest.mark.parametrize(
+    "shadow, expected",
+    [
+        (
+            {"technique": "stencil"},
+            "lights[1].shadow.technique: expected 'map', 'planar' or 'raytraced'",
+        ),
+        ({"filter": "vsm"}, "lights[1].shadow.filter: expected 'hard', 'pcf' or 'pcss'"),
+        ({"size": 0}, "lights[1].shadow.size: expected a value >= 16"),
+        (
+            {"technique": "planar", "receiver": "floor"},
+            "lights[1].shadow.receiver: no object is named 'floor'",
+        ),
+        (
+            {"technique": "planar", "receiver": "box"},
+            "lights[1].shadow.receiver: 'box' is not planar",
+        ),
+        (
+            {"technique": "planar"},
+            "receiver: planar shadows need the name of their receiver object",
+        ),
+    ],
+)
+def test_bad_shadow_settings(shadow, expected):
+    with pytest.raises(gloam.SceneError) as e:
+        reference({**POINT, "shadow": shadow})
+    assert expected in str(e.value)
+
+
+def test_shadow_size_above_the_gl_limit(renderer):
+    s = reference({**SPOT, "shadow": {"size": renderer.max_texture_size * 2}})
+    with pytest.raises(gloam.GloamError, match="exceeds this GL's maximum texture size"):
+        renderer.render(s)
