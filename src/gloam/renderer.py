@@ -27,7 +27,7 @@ from .errors import GloamError, SceneError
 from .meshes import MeshPart, load_mesh_file, primitive
 from .scene import PRIMITIVES, Camera, Scene, SceneObject, world_matrices
 from .shaderlib import ProgramCache
-from .shadows.maps import ShadowMaps
+from .shadows.maps import FILTERS, ShadowMaps
 from .transforms import normal_matrix
 
 GL_FRAMEBUFFER_SRGB = 0x8DB9
@@ -289,7 +289,8 @@ class Renderer:
         if isinstance(value, np.ndarray):
             value = np.ascontiguousarray(value.T, dtype="f4").tobytes()
         if isinstance(value, bytes):
-            u.write(value)
+            # a compiler may trim an array's unused trailing elements: write what is active
+            u.write(value[: u.array_length * 4 * u.dimension])
         else:
             u.value = value
 
@@ -419,7 +420,10 @@ class Renderer:
             return _ShadowState({}, {})
         uniforms = self.shadow_maps.uniforms(slots)
         uniforms["u_light_shadow_slot"] = np.array(codes, "i4").tobytes()
-        return _ShadowState({"USE_SHADOW_MAPS": True, "SHADOW_SLOTS": len(slots)}, uniforms)
+        defines: dict[str, object] = {"USE_SHADOW_MAPS": True, "SHADOW_SLOTS": len(slots)}
+        for k, (_i, m) in enumerate(slots):
+            defines[f"SHADOW_FILTER_{k}"] = FILTERS[m.shadow.filter]
+        return _ShadowState(defines, uniforms)
 
     def _draw_object(self, prog, d: Draw) -> None:
         mat = d.obj.material

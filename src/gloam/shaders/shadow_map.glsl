@@ -168,10 +168,12 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, int k, ShadowCoord sc, int
     return shadow_pcf(cmp, sc, min(radius, 64.0), taps);
 }
 
-float shadow_lookup(sampler2DShadow cmp, sampler2D raw, int k, vec3 P, vec3 N) {
+// kind: the slot's filter, a compile-time constant (SHADOW_FILTER_k: 0 hard,
+// 1 pcf, 2 pcss) so each program carries only the filter it uses; radius and
+// taps stay uniforms.
+float shadow_lookup(sampler2DShadow cmp, sampler2D raw, int k, int kind, vec3 P, vec3 N) {
     ShadowCoord sc = shadow_coord(k, P, N);
     if (sc.depth >= 1.0) return 1.0;   // beyond the light's far plane: unshadowed
-    int kind = int(u_shadow_params[k].z);
     int taps = int(u_shadow_params[k].w);
     if (kind == 0) return texture(cmp, vec3(sc.uv, sc.depth));
     if (kind == 1) return shadow_pcf(cmp, sc, u_shadow_size[k].x, taps);
@@ -180,16 +182,16 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, int k, vec3 P, vec3 N) {
 
 float shadow_map_visibility(int k, vec3 P, vec3 N) {
 #if SHADOW_SLOTS > 0
-    if (k == 0) return shadow_lookup(u_shadow_cmp_0, u_shadow_raw_0, 0, P, N);
+    if (k == 0) return shadow_lookup(u_shadow_cmp_0, u_shadow_raw_0, 0, SHADOW_FILTER_0, P, N);
 #endif
 #if SHADOW_SLOTS > 1
-    if (k == 1) return shadow_lookup(u_shadow_cmp_1, u_shadow_raw_1, 1, P, N);
+    if (k == 1) return shadow_lookup(u_shadow_cmp_1, u_shadow_raw_1, 1, SHADOW_FILTER_1, P, N);
 #endif
 #if SHADOW_SLOTS > 2
-    if (k == 2) return shadow_lookup(u_shadow_cmp_2, u_shadow_raw_2, 2, P, N);
+    if (k == 2) return shadow_lookup(u_shadow_cmp_2, u_shadow_raw_2, 2, SHADOW_FILTER_2, P, N);
 #endif
 #if SHADOW_SLOTS > 3
-    if (k == 3) return shadow_lookup(u_shadow_cmp_3, u_shadow_raw_3, 3, P, N);
+    if (k == 3) return shadow_lookup(u_shadow_cmp_3, u_shadow_raw_3, 3, SHADOW_FILTER_3, P, N);
 #endif
     return 1.0;
 }

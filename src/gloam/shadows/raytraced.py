@@ -29,7 +29,9 @@ stops ``epsilon`` short of the light, with ``epsilon = 1e-4`` times the
 diagonal of the shadow casters' bounding box (:attr:`SceneBVH.epsilon`). A
 surface facing away from the light is therefore shadowed by itself, as a
 physical surface is; it is not special-cased. Occluders closer than
-``epsilon`` to the receiver are missed.
+``epsilon`` to the receiver are missed. ``N`` is the interpolated shading
+normal, so on a coarse smooth-shaded mesh facets near the terminator can
+shadow their neighbours: that is the true shadow of the faceted geometry.
 
 Cost: ``samples`` is per pixel, so a 1280x720 image at 256 samples is 236
 million rays (a few minutes); the tests use small images and 64 samples.
@@ -272,7 +274,9 @@ def visibility(
     finite has no surface and gets 1.0. ``samples`` rays per pixel (1 when the
     light has zero size); ``seed`` seeds ``numpy.random.default_rng``. ``bvh``
     reuses a :class:`SceneBVH` of this scene (built when ``None``). Lights and
-    the ray offset are described in the module docstring."""
+    the ray offset are described in the module docstring. Objects' ``cast_shadows``
+    is honoured (by the BVH); ``receive_shadows`` cannot be (a position carries no
+    object): mask those pixels in the caller."""
     try:
         light = scene.lights[light_index]
     except IndexError:

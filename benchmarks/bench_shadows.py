@@ -1,0 +1,80 @@
+"""Shadow techniques on the reference scene at 1280x720, samples = 1.
+
+Median ms/frame (readback included) with the shadow buffer cached, as a ratio
+to the same scene without shadows, for a point light at (-3, 4, -2) and a
+directional light travelling along (1, -2, 1); then the cost of one
+shadow-buffer render at 1024/2048/4096.
+
+    .venv/bin/python benchmarks/bench_shadows.py [--frames 30]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+from bench_frame import REFERENCE, median_ms
+
+import gloam
+
+LIGHTS = {
+    "point": {"type": "point", "position": (-3, 4, -2), "intensity": 25, "radius": 0.3},
+    "directional": {"type": "directional", "direction": (1, -2, 1), "angle": 2.0},
+}
+
+
+def with_light(scene, light: dict, shadow: dict | None):
+    s = scene.model_copy(deep=True)
+    s.lights = [
+        s.lights[0],
+        gloam.scene_from_dict({"lights": [{**light, "shadow": shadow}]}).lights[0],
+    ]
+    return s
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--frames", type=int, default=30)
+    args = ap.parse_args()
+    base = gloam.load_scene(REFERENCE)
+    kw = {"width": 1280, "height": 720, "samples": 1}
+    with gloam.Renderer() as r:
+        print(
+            f"renderer: {r.info()['renderer']}  (1280x720, samples 1, {args.frames} frames, "
+            "median, shadow buffers cached)"
+        )
+        print("| light | none ms | hard | pcf (16 taps) | pcss (16 taps) |")
+        print("|---|---|---|---|---|")
+        for name, light in LIGHTS.items():
+            none = median_ms(r, with_light(base, light, None), args.frames, **kw)
+            cells = []
+            for flt in ("hard", "pcf", "pcss"):
+                ms = median_ms(r, with_light(base, light, {"filter": flt}), args.frames, **kw)
+                cells.append(f"{ms:.1f} ({ms / none:.2f}x)")
+            print(f"| {name} | {none:.1f} | " + " | ".join(cells) + " |")
+        print()
+        print("| shadow-buffer render | 1024 | 2048 | 4096 |")
+        print("|---|---|---|---|")
+        for name, light in LIGHTS.items():
+            cells = []
+            for size in (1024, 2048, 4096):
+                if name == "point" and 3 * size > r.max_texture_size:
+                    cells.append("n/a")
+                    continue
+                times = []
+                for k in range(7):
+                    s = with_light(base, light, {"filter": "hard", "size": size})
+                    s.lights[1].intensity = 1 + k  # a changed light: the buffer is re-rendered
+                    draws = r.draws(s)
+                    r.ctx.finish()
+                    t0 = time.perf_counter()
+                    r.shadow_maps.update(s, draws)
+                    r.ctx.finish()
+                    times.append((time.perf_counter() - t0) * 1000)
+                cells.append(f"{statistics.median(times[2:]):.1f} ms")
+            print(f"| {name} | " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main()
