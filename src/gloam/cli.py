@@ -79,11 +79,11 @@ def demo_scene():
     return scene_from_dict(tomllib.loads(text), source="<built-in demo>")
 
 
-def _render_to(scene, args, aovs) -> None:
-    from .outputs import check_outputs, write_outputs
+def _render_to(scene, args, aovs, out) -> None:
+    """Render and write; ``out`` was checked by check_outputs before any work."""
+    from .outputs import write_outputs
     from .renderer import Renderer
 
-    out = check_outputs(args.output, aovs)
     t0 = time.perf_counter()
     with Renderer() as r:
         image = r.render(scene, width=args.width, height=args.height, samples=args.samples)
@@ -99,14 +99,16 @@ def cmd_render(args) -> int:
     from .outputs import check_outputs
     from .scene_file import load_scene
 
-    check_outputs(args.output, args.aov)
+    out = check_outputs(args.output, args.aov)
     scene = load_scene(args.scene)
-    _render_to(scene, args, args.aov)
+    _render_to(scene, args, args.aov, out)
     return 0
 
 
 def cmd_demo(args) -> int:
-    _render_to(demo_scene(), args, [])
+    from .outputs import check_outputs
+
+    _render_to(demo_scene(), args, [], check_outputs(args.output))
     return 0
 
 

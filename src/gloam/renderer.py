@@ -116,6 +116,7 @@ class Renderer:
         self._meshes: dict[tuple, list[_GpuPart]] = {}
         self._textures: dict[object, object] = {}
         self._targets: dict[tuple, _Target] = {}
+        self._float_targets: dict[tuple, list] = {}  # AOV targets: [fbo, textures..., zbuf]
         #: counters a test or a benchmark can read (frames, draws, shadow_passes ...)
         self.stats: Counter = Counter()
         self.max_texture_size = int(self.ctx.info["GL_MAX_TEXTURE_SIZE"])
@@ -144,6 +145,10 @@ class Renderer:
             tex.release()
         for target in self._targets.values():
             target.release()
+        for resources in self._float_targets.values():
+            for res in resources:
+                res.release()
+        self._float_targets.clear()
         self._meshes.clear()
         self._textures.clear()
         self._targets.clear()
@@ -296,6 +301,14 @@ class Renderer:
 
     _set = set_uniform
 
+    def _frame_uniforms(self, prog, frame: dict[str, object], seen: set[int]) -> None:
+        """Set a pass's per-frame uniforms once per program (``seen``: programs done)."""
+        if prog.glo in seen:
+            return
+        seen.add(prog.glo)
+        for name, value in frame.items():
+            self._set(prog, name, value)
+
     def _light_uniforms(self, scene: Scene) -> tuple[dict[str, object], int]:
         ambient = np.zeros(3)
         pos, color, atten, spot, inner = [], [], [], [], []
@@ -386,6 +399,7 @@ class Renderer:
             **lights,
             **shadow.uniforms,
         }
+        seen: set[int] = set()
         for d in draws:
             if shading == "bare":
                 prog = self.programs.get("mesh.vert", "bare.frag")
@@ -394,8 +408,7 @@ class Renderer:
                 if d.texture is not None:
                     defines["HAS_DIFFUSE_MAP"] = True
                 prog = self.programs.get("mesh.vert", "forward.frag", defines)
-            for name, value in frame.items():
-                self._set(prog, name, value)
+            self._frame_uniforms(prog, frame, seen)
             self._set(prog, "u_receive_shadows", bool(d.obj.receive_shadows))
             self._draw_object(prog, d)
         if target.resolve is not target.fbo:
@@ -479,11 +492,11 @@ class Renderer:
             "u_view": _mat4(cam.view_matrix(camera)),
             "u_proj": _mat4(cam.projection_matrix(camera, w / h)),
         }
+        seen: set[int] = set()
         for d in self.draws(scene):
             defines = {"HAS_DIFFUSE_MAP": True} if d.texture is not None else {}
             prog = self.programs.get("mesh.vert", "aov.frag", defines)
-            for name, value in frame.items():
-                self._set(prog, name, value)
+            self._frame_uniforms(prog, frame, seen)
             self._draw_object(prog, d)
         bufs = [np.frombuffer(depth_tex.read(), "f4").reshape(h, w)[::-1]]
         bufs += [np.frombuffer(t.read(), "f4").reshape(h, w, 4)[::-1] for t in others]
@@ -520,11 +533,11 @@ class Renderer:
             ctx.viewport = (0, 0, w, h)
             ctx.enable_only(ctx.DEPTH_TEST)
             fbo.clear(1.0, 0.0, 0.0, 0.0, depth=1.0)
+            seen: set[int] = set()
             for d in draws:
                 defines = {"NUM_LIGHTS": n_lights, "VISIBILITY_OUTPUT": True, **shadow.defines}
                 prog = self.programs.get("mesh.vert", "forward.frag", defines)
-                for name, value in frame.items():
-                    self._set(prog, name, value)
+                self._frame_uniforms(prog, frame, seen)
                 self._set(prog, "u_visibility_light", k)
                 self._set(prog, "u_receive_shadows", bool(d.obj.receive_shadows))
                 self._draw_object(prog, d)
@@ -537,13 +550,12 @@ class Renderer:
 
         Cached rather than released after use: moderngl restores the previous
         framebuffer binding when it creates one, and a deleted one is an error."""
-        key = ("float", w, h, layers)
-        target = self._targets.get(key)
+        key = (w, h, layers)
+        target = self._float_targets.get(key)
         if target is None:
             ctx = self.ctx
             texs = [ctx.texture((w, h), 1, dtype="f4")]
             texs += [ctx.texture((w, h), 4, dtype="f4") for _ in range(layers - 1)]
             zbuf = ctx.depth_renderbuffer((w, h))
-            fbo = ctx.framebuffer(texs, zbuf)
-            target = self._targets[key] = _Target((w, h), 1, fbo, [fbo, *texs], [fbo, zbuf, *texs])
-        return target.resolve
+            target = self._float_targets[key] = [ctx.framebuffer(texs, zbuf), *texs, zbuf]
+        return target[:-1]
