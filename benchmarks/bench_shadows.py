@@ -47,11 +47,15 @@ def main() -> None:
         print("| light | none ms | hard | pcf (16 taps) | pcss (16 taps) |")
         print("|---|---|---|---|---|")
         for name, light in LIGHTS.items():
-            none = median_ms(r, with_light(base, light, None), args.frames, **kw)
-            cells = []
-            for flt in ("hard", "pcf", "pcss"):
-                ms = median_ms(r, with_light(base, light, {"filter": flt}), args.frames, **kw)
-                cells.append(f"{ms:.1f} ({ms / none:.2f}x)")
+            # "none" before and after (a shared machine drifts); a shadowed scene is
+            # timed in one run, its buffer cached (alternating scenes would re-render it)
+            none0 = median_ms(r, with_light(base, light, None), args.frames, **kw)
+            ms = {
+                flt: median_ms(r, with_light(base, light, {"filter": flt}), args.frames, **kw)
+                for flt in ("hard", "pcf", "pcss")
+            }
+            none = (none0 + median_ms(r, with_light(base, light, None), args.frames, **kw)) / 2
+            cells = [f"{ms[f]:.1f} ({ms[f] / none:.2f}x)" for f in ("hard", "pcf", "pcss")]
             print(f"| {name} | {none:.1f} | " + " | ".join(cells) + " |")
         print()
         print("| shadow-buffer render | 1024 | 2048 | 4096 |")

@@ -90,11 +90,13 @@ def test_shadow_buffer_rendered_once_for_a_camera_only_animation(renderer):
 def test_shadows_darken_to_ambient_and_opt_out(renderer):
     s = reference({**SUN, "shadow": {"filter": "hard"}})
     lit = renderer.render(s).astype(int)
-    s.objects[0].receive_shadows = False
+    for o in s.objects:
+        o.receive_shadows = False
     unshadowed = renderer.render(s).astype(int)
     assert np.abs(lit - unshadowed).max() > 100
-    s.objects[0].receive_shadows = True
-    s.objects[1].cast_shadows = s.objects[2].cast_shadows = False
+    for o in s.objects:
+        o.receive_shadows = True
+    s.objects[1].cast_shadows = s.objects[2].cast_shadows = False  # only the ground casts
     assert np.array_equal(renderer.render(s), unshadowed)
 
 
@@ -141,3 +143,18 @@ def test_shadow_size_above_the_gl_limit(renderer):
     s = reference({**SPOT, "shadow": {"size": renderer.max_texture_size * 2}})
     with pytest.raises(gloam.GloamError, match="exceeds this GL's maximum texture size"):
         renderer.render(s)
+
+
+def test_poisson_disk_prefixes_cover_the_disk():
+    """The PCF tap count is a uniform: every prefix of the disk must be spread out."""
+    from gloam.shadows.maps import POISSON_DISK
+
+    p = POISSON_DISK
+    assert p.shape == (32, 2)
+    assert (np.linalg.norm(p, axis=1) <= 1.0).all()
+    assert abs((p**2).sum(1).mean() - 0.5) < 1e-9  # uniform unit disk's mean r^2
+    for n in (4, 8, 16, 32):
+        q = p[:n]
+        assert np.linalg.norm(q.mean(0)) < 0.25, n  # centred, not one-sided
+        gaps = np.linalg.norm(q[:, None] - q[None], axis=2) + 9 * np.eye(n)
+        assert gaps.min() > 0.8 / np.sqrt(n), n  # no clumps

@@ -27,7 +27,7 @@ from .errors import GloamError, SceneError
 from .meshes import MeshPart, load_mesh_file, primitive
 from .scene import PRIMITIVES, Camera, Scene, SceneObject, world_matrices
 from .shaderlib import ProgramCache
-from .shadows.maps import FILTERS, ShadowMaps
+from .shadows.maps import ShadowMaps
 from .transforms import normal_matrix
 
 GL_FRAMEBUFFER_SRGB = 0x8DB9
@@ -433,10 +433,7 @@ class Renderer:
             return _ShadowState({}, {})
         uniforms = self.shadow_maps.uniforms(slots)
         uniforms["u_light_shadow_slot"] = np.array(codes, "i4").tobytes()
-        defines: dict[str, object] = {"USE_SHADOW_MAPS": True, "SHADOW_SLOTS": len(slots)}
-        for k, (_i, m) in enumerate(slots):
-            defines[f"SHADOW_FILTER_{k}"] = FILTERS[m.shadow.filter]
-        return _ShadowState(defines, uniforms)
+        return _ShadowState(self.shadow_maps.defines(slots), uniforms)
 
     def _draw_object(self, prog, d: Draw) -> None:
         mat = d.obj.material

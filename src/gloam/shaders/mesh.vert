@@ -2,7 +2,8 @@
 // Reads: in_position, in_normal, in_uv (object space); u_model, u_normal_matrix,
 //        u_view, u_proj.
 // Writes: v_world (world position), v_normal (world normal, not normalized),
-//         v_uv, v_view_depth (-z in eye space: distance along the camera axis).
+//         v_uv, v_view_depth (-z in eye space: distance along the camera axis);
+//         v_shadow[] with USE_SHADOW_MAPS (shadow_map_vertex.glsl).
 in vec3 in_position;
 in vec3 in_normal;
 in vec2 in_uv;
@@ -16,6 +17,9 @@ out vec3 v_world;
 out vec3 v_normal;
 out vec2 v_uv;
 out float v_view_depth;
+#ifdef USE_SHADOW_MAPS
+#include "shadow_map_vertex.glsl"
+#endif
 
 void main() {
     vec4 world = u_model * vec4(in_position, 1.0);
@@ -25,4 +29,7 @@ void main() {
     v_uv = in_uv;
     v_view_depth = -eye.z;
     gl_Position = u_proj * eye;
+#ifdef USE_SHADOW_MAPS
+    shadow_vertex(world.xyz, v_normal);
+#endif
 }

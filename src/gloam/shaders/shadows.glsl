@@ -23,7 +23,7 @@ float light_visibility(int i, vec3 P, vec3 N) {
     if (k <= -2) return screen_visibility(-k - 2);
 #endif
 #ifdef USE_SHADOW_MAPS
-    return shadow_map_visibility(k, P, N);
+    return shadow_map_visibility(k, P, v_normal);  // the geometric normal: offset
 #else
     return 1.0;
 #endif

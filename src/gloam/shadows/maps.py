@@ -22,6 +22,31 @@ from ..transforms import look_at, orthographic, perspective
 
 MAX_SHADOW_MAPS = 4
 FILTERS = {"hard": 0, "pcf": 1, "pcss": 2}
+
+
+def poisson_disk(n: int = 32, seed: int = 7, candidates: int = 64) -> np.ndarray:
+    """A progressive Poisson disk in the unit disk: (n, 2), every prefix well spread.
+
+    Mitchell's best-candidate algorithm: each new point is, of ``candidates x
+    (points so far)`` uniform candidates, the one farthest from the points so
+    far. So the first m taps of the filter (m is a uniform) cover the disk too.
+    Scaled so the full set's mean r^2 is 1/2, that of the uniform unit disk."""
+    rng = np.random.default_rng(seed)
+
+    def uniform(m: int) -> np.ndarray:
+        r, a = np.sqrt(rng.random(m)), 2 * np.pi * rng.random(m)
+        return np.stack([r * np.cos(a), r * np.sin(a)], 1)
+
+    pts = [uniform(1)[0]]
+    while len(pts) < n:
+        c = uniform(candidates * len(pts))
+        d = np.linalg.norm(c[:, None] - np.array(pts)[None], axis=2).min(1)
+        pts.append(c[np.argmax(d)])
+    p = np.array(pts)
+    return p * math.sqrt(0.5 / (p**2).sum(1).mean())
+
+
+POISSON_DISK = poisson_disk()
 # cube faces: (direction, up) -- the face is chosen by the major axis of P - light
 CUBE_FACES = (
     ((1, 0, 0), (0, -1, 0)),
@@ -280,36 +305,44 @@ class ShadowMaps:
         return ShadowMap(key, fr, tex, fbo, cmp, raw, sh)
 
     def uniforms(self, slots: list[tuple[int, ShadowMap]]) -> dict[str, object]:
-        """Uniform values for shadow_map.glsl, and texture units bound from unit 1."""
-        base, faces, params, sizes, lightv, texel, mats, tiles = [], [], [], [], [], [], [], []
+        """Uniform values for shadow_map.glsl, and texture units bound from unit 1.
+
+        Slot k's views are at 6k .. 6k + 5 of the view arrays."""
+        faces, params, sizes, lightv, texel = [], [], [], [], []
+        mats = np.zeros((6 * len(slots), 4, 4), "f4")
+        tiles = np.zeros((6 * len(slots), 4), "f4")
         u: dict[str, object] = {}
         for k, (_i, m) in enumerate(slots):
             fr, sh = m.frustum, m.shadow
-            base.append(len(mats))
             faces.append(len(fr.views))
             taps = 1 if sh.filter == "hard" else min(sh.samples, 32)
             params.append((sh.bias, sh.normal_bias, FILTERS[sh.filter], taps))
             sizes.append((sh.pcf_radius, fr.light_size, fr.near, fr.far))
             lightv.append((*fr.light_vec, 1.0 if fr.perspective else 0.0))
             texel.append(fr.texel)
-            for v in fr.views:
-                mats.append(np.ascontiguousarray((v.proj @ v.view).T, dtype="f4"))
-                tiles.append(v.tile)
+            for f, v in enumerate(fr.views):
+                mats[6 * k + f] = (v.proj @ v.view).T
+                tiles[6 * k + f] = v.tile
             unit = 1 + 2 * k
             m.cmp.use(unit)
             m.raw.use(unit + 1)
             u[f"u_shadow_cmp_{k}"] = unit
             u[f"u_shadow_raw_{k}"] = unit + 1
         if slots:
-            while len(mats) < 6 * len(slots):  # the arrays are sized SHADOW_SLOTS * 6
-                mats.append(np.zeros((4, 4), "f4"))
-                tiles.append((0.0, 0.0, 0.0, 0.0))
-            u["u_shadow_base"] = np.array(base, "i4").tobytes()
             u["u_shadow_faces"] = np.array(faces, "i4").tobytes()
             u["u_shadow_params"] = np.array(params, "f4").tobytes()
             u["u_shadow_size"] = np.array(sizes, "f4").tobytes()
             u["u_shadow_light"] = np.array(lightv, "f4").tobytes()
             u["u_shadow_texel"] = np.array(texel, "f4").tobytes()
-            u["u_shadow_matrix"] = np.concatenate(mats).tobytes()
-            u["u_shadow_tile"] = np.array(tiles, "f4").tobytes()
+            u["u_shadow_matrix"] = mats.tobytes()
+            u["u_shadow_tile"] = tiles.tobytes()
+            u["u_poisson"] = POISSON_DISK.astype("f4").tobytes()
         return u
+
+    def defines(self, slots: list[tuple[int, ShadowMap]]) -> dict[str, object]:
+        """Compile-time per slot: its filter and whether it is a point light's atlas."""
+        d: dict[str, object] = {"USE_SHADOW_MAPS": True, "SHADOW_SLOTS": len(slots)}
+        for k, (_i, m) in enumerate(slots):
+            d[f"SHADOW_FILTER_{k}"] = FILTERS[m.shadow.filter]
+            d[f"SHADOW_CUBE_{k}"] = int(len(m.frustum.views) == 6)
+        return d
