@@ -48,12 +48,13 @@ def test_hard_shadow_map_matches_ray_traced(renderer, light):
     from gloam.shadows.metrics import compare_visibility
     from gloam.shadows.raytraced import visibility_from_renderer
 
-    s = reference({**light, "shadow": {"filter": "hard"}})
+    # the acceptance resolution: edge pixels weigh more at lower ones
+    s = reference({**light, "shadow": {"filter": "hard"}}, width=1280, height=720)
     vis = renderer.render_aovs(s, ["visibility"])["visibility1"]
     ref = visibility_from_renderer(renderer, s, 1, samples=1)
     m = compare_visibility(vis, ref, ground_mask(renderer, s))
     assert (ref[ground_mask(renderer, s)] < 0.5).mean() > 0.02  # there is a shadow to match
-    assert m["iou"] >= 0.97, m
+    assert m["iou"] >= 0.99, m
     assert m["false_shadow_rate"] <= 0.005, m  # no acne
     assert m["missed_shadow_rate"] <= 0.03, m  # no visible peter-panning
 

@@ -27,7 +27,8 @@ from .errors import GloamError, SceneError
 from .meshes import MeshPart, load_mesh_file, primitive
 from .scene import PRIMITIVES, Camera, Scene, SceneObject, world_matrices
 from .shaderlib import ProgramCache
-from .shadows.maps import ShadowMaps
+from .shadows.maps import ShadowMaps, caster_signature
+from .shadows.screen import ScreenState, ScreenVisibility
 from .transforms import normal_matrix
 
 GL_FRAMEBUFFER_SRGB = 0x8DB9
@@ -87,6 +88,14 @@ class Draw:
 class _ShadowState:
     defines: dict[str, object]
     uniforms: dict[str, object]
+    screen: ScreenState = field(default_factory=ScreenState)
+
+    def uniforms_for(self, obj) -> dict[str, object]:
+        """The per-draw shadow uniforms of ``obj``."""
+        u: dict[str, object] = {"u_receive_shadows": bool(obj.receive_shadows)}
+        if self.screen.channels:
+            u["u_screen_vis_mask"] = self.screen.mask_for(obj)
+        return u
 
 
 @dataclass
@@ -121,6 +130,7 @@ class Renderer:
         self.stats: Counter = Counter()
         self.max_texture_size = int(self.ctx.info["GL_MAX_TEXTURE_SIZE"])
         self.shadow_maps = ShadowMaps(self)
+        self.screen_visibility = ScreenVisibility(self)
         self._closed = False
 
     # --- lifetime ---------------------------------------------------------------
@@ -138,6 +148,7 @@ class Renderer:
             return
         self.ctx.__enter__()
         self.shadow_maps.release()
+        self.screen_visibility.release()
         for parts in self._meshes.values():
             for gpu in parts:
                 gpu.release()
@@ -376,11 +387,11 @@ class Renderer:
         w, h, s = self._settings(scene, width, height, samples)
         camera = camera or scene.camera
         draws = self.draws(scene)
-        shadow = self._shadow_state(scene, draws)
-        target = self._target(w, h, s)
         ctx = self.ctx
         view = cam.view_matrix(camera)
         proj = cam.projection_matrix(camera, w / h)
+        shadow = self._shadow_state(scene, draws, camera, w, h, view, proj)
+        target = self._target(w, h, s)
 
         target.fbo.use()
         ctx.viewport = (0, 0, w, h)
@@ -409,7 +420,8 @@ class Renderer:
                     defines["HAS_DIFFUSE_MAP"] = True
                 prog = self.programs.get("mesh.vert", "forward.frag", defines)
             self._frame_uniforms(prog, frame, seen)
-            self._set(prog, "u_receive_shadows", bool(d.obj.receive_shadows))
+            for name, value in shadow.uniforms_for(d.obj).items():
+                self._set(prog, name, value)
             self._draw_object(prog, d)
         if target.resolve is not target.fbo:
             ctx.copy_framebuffer(target.resolve, target.fbo)
@@ -419,21 +431,31 @@ class Renderer:
         image = np.frombuffer(data, np.uint8).reshape(h, w, 3)
         return np.ascontiguousarray(image[::-1])  # GL rows are bottom-up: flip once, here
 
-    def _shadow_state(self, scene: Scene, draws: list[Draw]) -> _ShadowState:
-        """Shadow buffers brought up to date, and the defines and uniforms that use them.
+    def _shadow_state(self, scene, draws, camera, w, h, view, proj) -> _ShadowState:
+        """Shadow buffers and screen visibility brought up to date, and the defines
+        and uniforms that use them.
 
         Slot codes per non-ambient light (shadows.glsl): >= 0 shadow-buffer slot,
-        -1 none."""
-        slots = self.shadow_maps.update(scene, draws)
-        slot_of = {i: k for k, (i, _m) in enumerate(slots)}
-        codes = [
-            slot_of.get(i, -1) for i, light in enumerate(scene.lights) if light.type != "ambient"
-        ]
-        if not slots:
+        <= -2 screen-visibility channel -code - 2 (planar, raytraced), -1 none."""
+        signature = caster_signature([d for d in draws if d.obj.cast_shadows])
+        slots = self.shadow_maps.update(scene, draws, signature)
+        screen = self.screen_visibility.update(scene, draws, camera, w, h, view, proj, signature)
+        if not slots and not screen.channels:
             return _ShadowState({}, {})
-        uniforms = self.shadow_maps.uniforms(slots)
-        uniforms["u_light_shadow_slot"] = np.array(codes, "i4").tobytes()
-        return _ShadowState(self.shadow_maps.defines(slots), uniforms)
+        code = {i: k for k, (i, _m) in enumerate(slots)}
+        code.update({c.light_index: -2 - c.channel for c in screen.channels})
+        codes = [code.get(i, -1) for i, light in enumerate(scene.lights) if light.type != "ambient"]
+        uniforms: dict[str, object] = {"u_light_shadow_slot": np.array(codes, "i4").tobytes()}
+        defines: dict[str, object] = {}
+        if slots:
+            uniforms.update(self.shadow_maps.uniforms(slots))
+            defines.update(self.shadow_maps.defines(slots))
+        if screen.channels:
+            unit = 1 + 2 * len(slots)
+            self.screen_visibility.texture.use(unit)
+            uniforms["u_screen_vis"] = unit
+            defines["USE_SCREEN_VISIBILITY"] = True
+        return _ShadowState(defines, uniforms, screen)
 
     def _draw_object(self, prog, d: Draw) -> None:
         mat = d.obj.material
@@ -514,12 +536,14 @@ class Renderer:
     def _render_visibility(self, scene, camera, w, h, covered) -> dict[str, np.ndarray]:
         ctx = self.ctx
         draws = self.draws(scene)
-        shadow = self._shadow_state(scene, draws)
+        view = cam.view_matrix(camera)
+        proj = cam.projection_matrix(camera, w / h)
+        shadow = self._shadow_state(scene, draws, camera, w, h, view, proj)
         lights, n_lights = self._light_uniforms(scene)
         fbo, tex = self._float_target(w, h, 1)
         frame = {
-            "u_view": _mat4(cam.view_matrix(camera)),
-            "u_proj": _mat4(cam.projection_matrix(camera, w / h)),
+            "u_view": _mat4(view),
+            "u_proj": _mat4(proj),
             **lights,
             **shadow.uniforms,
         }
@@ -536,7 +560,8 @@ class Renderer:
                 prog = self.programs.get("mesh.vert", "forward.frag", defines)
                 self._frame_uniforms(prog, frame, seen)
                 self._set(prog, "u_visibility_light", k)
-                self._set(prog, "u_receive_shadows", bool(d.obj.receive_shadows))
+                for name, value in shadow.uniforms_for(d.obj).items():
+                    self._set(prog, name, value)
                 self._draw_object(prog, d)
             vis = np.frombuffer(tex.read(), "f4").reshape(h, w)[::-1]
             out[f"visibility{index}"] = np.where(covered, vis, 1.0).astype("f4")

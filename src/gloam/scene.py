@@ -107,6 +107,9 @@ class Shadow(Model):
     )
     cull: Literal["none", "front", "back"] = Field("none", description="shadow-pass face culling")
     receiver: str | None = Field(None, description="planar: name of the receiving planar object")
+    darkness: float = Field(
+        1.0, ge=0.0, le=1.0, description="planar: share of the light a shadow removes (1: ambient)"
+    )
     seed: int = Field(0, ge=0, description="raytraced: random seed")
 
     @model_validator(mode="after")
@@ -117,6 +120,8 @@ class Shadow(Model):
             raise ValueError("receiver: planar shadows need the name of their receiver object")
         if self.technique != "planar" and self.receiver is not None:
             raise ValueError("receiver applies to technique 'planar' only")
+        if self.technique != "planar" and "darkness" in self.model_fields_set:
+            raise ValueError("darkness applies to technique 'planar' only")
         return self
 
 

@@ -6,3 +6,7 @@
 - ``raytraced``: the Embree reference every approximation is measured against
   (``raytraced.py``).
 """
+
+from .planar import ground_shadow_matrix, planar_shadow_matrix
+
+__all__ = ["ground_shadow_matrix", "planar_shadow_matrix"]

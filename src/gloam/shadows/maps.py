@@ -208,7 +208,8 @@ class ShadowMap:
             r.release()
 
 
-def _caster_signature(draws) -> str:
+def caster_signature(draws) -> str:
+    """A hash of the shadow casters' meshes and transforms: what a cached buffer depends on."""
     h = hashlib.sha1()
     for d in draws:
         h.update(repr((id(d.gpu), d.obj.cast_shadows, d.obj.visible)).encode())
@@ -228,8 +229,10 @@ class ShadowMaps:
             m.release()
         self.maps.clear()
 
-    def update(self, scene, draws) -> list[tuple[int, ShadowMap]]:
-        """Render the shadow buffers that are out of date; (light index, map) per slot."""
+    def update(self, scene, draws, signature: str | None = None) -> list[tuple[int, ShadowMap]]:
+        """Render the shadow buffers that are out of date; (light index, map) per slot.
+
+        ``signature``: :func:`caster_signature` of the casters, when already known."""
         lights = [
             (i, light)
             for i, light in enumerate(scene.lights)
@@ -243,7 +246,8 @@ class ShadowMaps:
         casters = [d for d in draws if d.obj.cast_shadows]
         receivers = [world_bounds(d) for d in draws if d.obj.receive_shadows]
         caster_bounds = [world_bounds(d) for d in casters]
-        signature = _caster_signature(casters)
+        if signature is None:
+            signature = caster_signature(casters)
         out = []
         for i, light in lights:
             sh = light.shadow
