@@ -61,8 +61,53 @@ def build_parser() -> argparse.ArgumentParser:
     _frame_options(d)
     d.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
 
+    c = sub.add_parser(
+        "compare",
+        help="render one light's shadow with each technique and measure it against ray tracing",
+    )
+    c.add_argument("scene", help="scene file (TOML)")
+    c.add_argument("-o", "--output", required=True, help="contact sheet image (.png, ...)")
+    c.add_argument(
+        "--techniques",
+        type=_technique_list,
+        default=None,
+        metavar="LIST",
+        help="comma list of planar, hard, pcf, pcss, raytraced (default: all)",
+    )
+    c.add_argument(
+        "--light",
+        type=int,
+        default=None,
+        help="index in the scene's lights (default: the first with a shadow)",
+    )
+    c.add_argument("--frames", type=_positive, default=10, help="timed frames per technique")
+    c.add_argument(
+        "--reference-samples",
+        type=_positive,
+        default=128,
+        help="ray-traced reference: rays per pixel for a light with a size (default 128)",
+    )
+    c.add_argument("--width", type=_positive, help="image width (default: the scene's)")
+    c.add_argument("--height", type=_positive, help="image height (default: the scene's)")
+    c.add_argument("--json", action="store_true", help="print the table as JSON")
+    c.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+
     sub.add_parser("info", help="print the OpenGL renderer, version and limits")
     return p
+
+
+def _technique_list(text: str) -> list[str]:
+    from .compare import TECHNIQUES
+
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    for n in names:
+        if n not in TECHNIQUES:
+            raise argparse.ArgumentTypeError(
+                f"unknown technique {n!r} (expected a comma list of: {', '.join(TECHNIQUES)})"
+            )
+    if not names:
+        raise argparse.ArgumentTypeError("expected at least one technique")
+    return names
 
 
 def _frame_options(p: argparse.ArgumentParser) -> None:
@@ -112,6 +157,42 @@ def cmd_demo(args) -> int:
     return 0
 
 
+def cmd_compare(args) -> int:
+    import json
+
+    from .compare import TECHNIQUES, compare, contact_sheet
+    from .images import check_output_path, write_image
+    from .renderer import Renderer
+    from .scene_file import load_scene
+
+    out = check_output_path(args.output)
+    scene = load_scene(args.scene)
+
+    def progress(msg: str) -> None:
+        if not args.quiet:
+            print(f"gloam compare: {msg}", file=sys.stderr, flush=True)
+
+    with Renderer() as r:
+        result = compare(
+            r,
+            scene,
+            args.techniques or TECHNIQUES,
+            light_index=args.light,
+            width=args.width,
+            height=args.height,
+            frames=args.frames,
+            reference_samples=args.reference_samples,
+            progress=progress,
+        )
+    write_image(out, contact_sheet(result))
+    if args.json:
+        print(json.dumps({**result.as_dict(), "sheet": str(out)}, indent=2))
+    else:
+        print(result.table())
+        print(f"wrote {out}")
+    return 0
+
+
 def cmd_info(args) -> int:
     from .context import create_context, gl_info
 
@@ -129,7 +210,12 @@ def cmd_info(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    handler = {"render": cmd_render, "demo": cmd_demo, "info": cmd_info}[args.command]
+    handler = {
+        "render": cmd_render,
+        "demo": cmd_demo,
+        "compare": cmd_compare,
+        "info": cmd_info,
+    }[args.command]
     try:
         return handler(args)
     except GloamError as exc:

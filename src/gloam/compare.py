@@ -1,0 +1,276 @@
+"""``gloam compare``: one light's shadow rendered with each technique, side by side.
+
+For each technique the scene is rendered with that light's shadow switched to
+it (the light's other shadow settings kept), timed (median ms/frame, shadow
+buffers cached), and its visibility compared with a ray-traced reference
+(:mod:`gloam.shadows.raytraced`, ``reference_samples`` rays per pixel for a
+light with a size, one for an ideal light) over every surface pixel that
+receives shadows and faces the light (N.L > 0): IoU of the shadowed regions,
+mean absolute visibility error, false- and missed-shadow rates
+(:func:`gloam.shadows.metrics.compare_visibility`).
+
+The contact sheet has the renders on top (the reference first) and, below each,
+its difference from the reference: red where the technique shadows what the
+reference lights (false shadow), blue where it misses a shadow, grey levels for
+smaller penumbra differences.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import GloamError
+from .scene import Scene, Shadow
+
+TECHNIQUES = ("planar", "hard", "pcf", "pcss", "raytraced")
+
+
+@dataclass
+class TechniqueResult:
+    technique: str
+    ms: float | None  # median ms/frame
+    metrics: dict[str, float | int] | None
+    image: np.ndarray | None
+    difference: np.ndarray | None
+    note: str = ""
+
+    def row(self) -> dict[str, object]:
+        out: dict[str, object] = {"technique": self.technique, "ms": self.ms}
+        out.update(self.metrics or {})
+        if self.note:
+            out["note"] = self.note
+        return out
+
+
+@dataclass
+class Comparison:
+    light_index: int
+    width: int
+    height: int
+    reference_samples: int
+    reference: np.ndarray  # (H, W, 3) uint8 render with the reference visibility
+    results: list[TechniqueResult] = field(default_factory=list)
+
+    def table(self) -> str:
+        lines = [
+            f"light {self.light_index}, {self.width}x{self.height}, reference: ray-traced "
+            f"({self.reference_samples} samples/pixel)",
+            "| technique | ms/frame | IoU | MAE | false shadow | missed shadow |",
+            "|---|---|---|---|---|---|",
+        ]
+        for r in self.results:
+            if r.metrics is None:
+                lines.append(f"| {r.technique} | - | - | - | - | - |  ({r.note})")
+                continue
+            m = r.metrics
+            lines.append(
+                f"| {r.technique} | {r.ms:.1f} | {m['iou']:.4f} | {m['mae']:.4f} "
+                f"| {100 * m['false_shadow_rate']:.3f} % | {100 * m['missed_shadow_rate']:.2f} % |"
+            )
+        return "\n".join(lines)
+
+    def as_dict(self) -> dict[str, object]:
+        return {
+            "light": self.light_index,
+            "width": self.width,
+            "height": self.height,
+            "reference_samples": self.reference_samples,
+            "techniques": [r.row() for r in self.results],
+        }
+
+
+def pick_light(scene: Scene, index: int | None) -> int:
+    """The light to compare: ``index``, else the first with a shadow, else the first
+    non-ambient light."""
+    lit = [i for i, light in enumerate(scene.lights) if light.type != "ambient"]
+    if index is not None:
+        if index not in lit:
+            raise GloamError(
+                f"{scene.source}: --light {index}: expected the index of a non-ambient light "
+                f"(the scene has {', '.join(map(str, lit)) or 'none'})"
+            )
+        return index
+    shadowed = [i for i in lit if scene.lights[i].shadow is not None]
+    if shadowed:
+        return shadowed[0]
+    if not lit:
+        raise GloamError(f"{scene.source}: the scene has no light that casts shadows")
+    return lit[0]
+
+
+def planar_receiver(scene: Scene, light_index: int) -> str | None:
+    """The light's planar receiver, else the largest visible plane object."""
+    sh = scene.lights[light_index].shadow
+    if sh is not None and sh.receiver is not None:
+        return sh.receiver
+    planes = [o for o in scene.objects if o.mesh == "plane" and o.visible and o.name]
+    if not planes:
+        return None
+    return max(planes, key=lambda o: o.size * float(np.prod(o.scale))).name
+
+
+def with_technique(scene: Scene, light_index: int, technique: str) -> Scene | None:
+    """A copy of ``scene`` with the light's shadow set to ``technique`` (None: planar
+    without a receiver)."""
+    s = scene.model_copy(deep=True)
+    light = s.lights[light_index]
+    base = light.shadow.model_dump(exclude_unset=True) if light.shadow else {}
+    for key in ("technique", "filter", "receiver", "darkness"):
+        base.pop(key, None)
+    if technique == "planar":
+        receiver = planar_receiver(scene, light_index)
+        if receiver is None:
+            return None
+        base.update(technique="planar", receiver=receiver)
+    elif technique == "raytraced":
+        base.update(technique="raytraced")
+    else:
+        base.update(technique="map", filter=technique)
+    if technique in ("hard", "pcf", "pcss", "planar"):
+        base["samples"] = min(base.get("samples", 16), 32)
+    light.shadow = Shadow(**base)
+    return s
+
+
+def difference_image(test: np.ndarray, ref: np.ndarray, threshold: float = 0.5) -> np.ndarray:
+    """(H, W, 3) uint8: grey |test - ref|, red false shadow, blue missed shadow."""
+    d = np.abs(np.nan_to_num(test - ref))
+    img = np.repeat((d * 255).astype(np.uint8)[..., None], 3, axis=2)
+    false = (test < threshold) & (ref >= threshold)
+    missed = (ref < threshold) & (test >= threshold)
+    img[false] = (255, 40, 40)
+    img[missed] = (60, 120, 255)
+    return img
+
+
+def _median_ms(render: Callable[[], object], frames: int) -> float:
+    render()  # warm-up: programs built, buffers rendered
+    times = []
+    for _ in range(frames):
+        t0 = time.perf_counter()
+        render()
+        times.append((time.perf_counter() - t0) * 1000)
+    return statistics.median(times)
+
+
+def compare(
+    renderer,
+    scene: Scene,
+    techniques=TECHNIQUES,
+    *,
+    light_index: int | None = None,
+    width: int | None = None,
+    height: int | None = None,
+    frames: int = 10,
+    reference_samples: int = 128,
+    progress: Callable[[str], None] | None = None,
+) -> Comparison:
+    """Render, time and measure each technique; see the module docstring."""
+    unknown = [t for t in techniques if t not in TECHNIQUES]
+    if unknown:
+        raise GloamError(
+            f"unknown technique {unknown[0]!r} (expected a comma list of: {', '.join(TECHNIQUES)})"
+        )
+    say = progress or (lambda _msg: None)
+    i = pick_light(scene, light_index)
+    w = int(width or scene.render.width)
+    h = int(height or scene.render.height)
+    kw = {"width": w, "height": h}
+    say(f"reference: ray tracing light {i} ({reference_samples} samples/pixel)")
+    ref_scene = with_technique(scene, i, "raytraced")
+    ref_scene.lights[i].shadow = ref_scene.lights[i].shadow.model_copy(
+        update={"samples": reference_samples, "seed": 12345}
+    )
+    key = f"visibility{i}"
+    ref_vis = renderer.render_aovs(ref_scene, ["visibility"], **kw)[key]
+    ref_image = renderer.render(ref_scene, **kw)
+    aov = renderer.render_aovs(scene, ["position", "normal"], **kw)
+    mask = _judged_pixels(renderer, scene, i, aov, w, h)
+    out = Comparison(i, w, h, reference_samples, ref_image)
+    for t in techniques:
+        s = with_technique(scene, i, t)
+        if s is None:
+            out.results.append(
+                TechniqueResult(t, None, None, None, None, "no plane object to receive")
+            )
+            continue
+        say(f"{t}: rendering")
+        n = max(1, frames // 5) if t == "raytraced" else frames
+        ms = _median_ms(lambda s=s: renderer.render(s, **kw), n)
+        image = renderer.render(s, **kw)
+        vis = renderer.render_aovs(s, ["visibility"], **kw)[key]
+        from .shadows.metrics import compare_visibility
+
+        metrics = compare_visibility(vis, ref_vis, mask)
+        diff = difference_image(vis, ref_vis)
+        diff[~mask] = (0, 0, 0)  # not judged
+        out.results.append(TechniqueResult(t, ms, metrics, image, diff))
+    return out
+
+
+def _judged_pixels(renderer, scene: Scene, i: int, aov, w: int, h: int) -> np.ndarray:
+    """The pixels where the light's visibility shows: a surface that receives
+    shadows and faces the light (N.L > 0; elsewhere the light adds nothing
+    whatever the technique says)."""
+    pos, nrm = aov["position"], aov["normal"]
+    light = scene.lights[i]
+    if light.type == "directional":
+        to_light = -np.asarray(light.direction, float)
+        to_light = np.broadcast_to(to_light, pos.shape)
+    else:
+        to_light = np.asarray(light.position, float) - pos
+    with np.errstate(invalid="ignore"):
+        faces = np.einsum("hwc,hwc->hw", np.nan_to_num(nrm), np.nan_to_num(to_light)) > 0
+    return np.isfinite(pos[..., 0]) & faces & _receiving_pixels(renderer, scene, w, h)
+
+
+def _receiving_pixels(renderer, scene: Scene, w: int, h: int) -> np.ndarray:
+    """Pixels whose visible surface receives shadows: the depth is unchanged when
+    the objects with ``receive_shadows = false`` are hidden."""
+    if all(o.receive_shadows for o in scene.objects):
+        return np.ones((h, w), bool)
+    full = renderer.render_aovs(scene, ["depth"], width=w, height=h)["depth"]
+    s = scene.model_copy(deep=True)
+    for o in s.objects:
+        if not o.receive_shadows:
+            o.visible = False
+    only = renderer.render_aovs(s, ["depth"], width=w, height=h)["depth"]
+    return np.isfinite(only) & (np.abs(only - full) <= 1e-4 * np.maximum(full, 1.0))
+
+
+def contact_sheet(comparison: Comparison, tile_width: int = 480) -> np.ndarray:
+    """(H, W, 3) uint8: renders on the top row (reference first), difference images below."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    w, h = comparison.width, comparison.height
+    tw = min(tile_width, w)
+    th = max(1, round(h * tw / w))
+    label_h = 22
+    cols = 1 + len(comparison.results)
+    sheet = Image.new("RGB", (cols * tw, 2 * (th + label_h)), (24, 24, 28))
+    draw = ImageDraw.Draw(sheet)
+    font = ImageFont.load_default(size=15)
+
+    def put(img: np.ndarray | None, col: int, row: int, text: str) -> None:
+        x, y = col * tw, row * (th + label_h)
+        if img is not None:
+            sheet.paste(Image.fromarray(img).resize((tw, th), Image.LANCZOS), (x, y + label_h))
+        draw.text((x + 6, y + 3), text, fill=(235, 235, 235), font=font)
+
+    put(comparison.reference, 0, 0, f"reference: ray-traced ({comparison.reference_samples} spp)")
+    put(None, 0, 1, "difference from the reference:")
+    draw.text((6, th + label_h + 26), "red: false shadow", fill=(255, 40, 40), font=font)
+    draw.text((6, th + label_h + 46), "blue: missed shadow", fill=(60, 120, 255), font=font)
+    draw.text((6, th + label_h + 66), "grey: |visibility error|", fill=(200, 200, 200), font=font)
+    for c, r in enumerate(comparison.results, start=1):
+        head = r.technique if r.ms is None else f"{r.technique}  {r.ms:.1f} ms"
+        put(r.image, c, 0, head if r.metrics else f"{r.technique}: {r.note}")
+        if r.metrics:
+            m = r.metrics
+            put(r.difference, c, 1, f"IoU {m['iou']:.3f}  MAE {m['mae']:.3f}")
+    return np.asarray(sheet)

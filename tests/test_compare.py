@@ -1,0 +1,80 @@
+"""``gloam compare``: the technique table, the JSON, the contact sheet, and errors."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+import gloam
+from gloam.cli import main
+from gloam.compare import compare, contact_sheet, difference_image
+
+from .conftest import REPO
+from .test_cli import run
+from .test_shadows import POINT, reference
+
+EXAMPLE = str(REPO / "examples" / "shadows.toml")
+
+
+def test_compare_cli_json_and_sheet(tmp_path, capsys):
+    out = tmp_path / "sheet.png"
+    args = ["compare", EXAMPLE, "-o", str(out), "--width", "160", "--height", "90"]
+    rc = main([*args, "--techniques", "planar,hard,pcss", "--frames", "2", "--json", "-q"])
+    assert rc == 0
+    data = json.loads(capsys.readouterr().out)
+    assert [t["technique"] for t in data["techniques"]] == ["planar", "hard", "pcss"]
+    for t in data["techniques"]:
+        assert t["ms"] > 0 and 0.9 <= t["iou"] <= 1.0 and t["mae"] < 0.05, t
+        assert {"false_shadow_rate", "missed_shadow_rate", "pixels"} <= set(t)
+    from PIL import Image
+
+    sheet = np.asarray(Image.open(out))
+    assert sheet.shape[1] == 4 * 160 and sheet.shape[0] > 2 * 90
+
+
+def test_compare_table_prints_each_technique(tmp_path, capsys):
+    out = tmp_path / "sheet.png"
+    assert main(["compare", EXAMPLE, "-o", str(out), "--width", "96", "--height", "54",
+                 "--techniques", "hard,pcf", "--frames", "1", "-q"]) == 0  # fmt: skip
+    text = capsys.readouterr().out
+    assert "| hard |" in text and "| pcf |" in text and "IoU" in text
+
+
+def test_compare_measures_a_bad_technique_as_bad(renderer):
+    """The metrics can fail: a shadow map biased far too much misses most of the shadow."""
+    s = reference({**POINT, "shadow": {"bias": 0.2}})
+    good = compare(renderer, reference(POINT), ["hard"], frames=1, reference_samples=1)
+    bad = compare(renderer, s, ["hard"], frames=1, reference_samples=1)
+    assert good.results[0].metrics["iou"] > 0.95
+    assert bad.results[0].metrics["iou"] < 0.5
+    assert bad.results[0].metrics["missed_shadow_rate"] > 0.5
+    assert contact_sheet(bad).ndim == 3
+
+
+def test_planar_without_a_plane_is_reported_not_fatal(renderer):
+    s = reference(POINT)
+    s.objects[0] = gloam.SceneObject(name="ground", mesh="cube", scale=(10, 0.01, 10))
+    r = compare(renderer, s, ["planar", "hard"], frames=1, reference_samples=1)
+    assert r.results[0].metrics is None and "no plane" in r.results[0].note
+    assert r.results[1].metrics is not None
+    assert "no plane" in r.table()
+
+
+def test_difference_image_colours():
+    ref = np.array([[1.0, 0.0, 0.5]])
+    test = np.array([[0.0, 1.0, 0.5]])
+    d = difference_image(test, ref)
+    assert tuple(d[0, 0]) == (255, 40, 40)  # false shadow
+    assert tuple(d[0, 1]) == (60, 120, 255)  # missed
+    assert tuple(d[0, 2]) == (0, 0, 0)
+
+
+def test_compare_errors_exit_2(tmp_path):
+    out = tmp_path / "sheet.png"
+    p = run("compare", EXAMPLE, "-o", str(out), "--techniques", "hard,vsm")
+    assert p.returncode == 2 and "unknown technique 'vsm'" in p.stderr
+    p = run("compare", EXAMPLE, "-o", str(out), "--light", "0")
+    assert p.returncode == 2 and "--light 0: expected the index of a non-ambient light" in p.stderr
+    assert "Traceback" not in p.stderr
+    assert not list(tmp_path.iterdir())
