@@ -1,6 +1,7 @@
 """Shadow techniques on the reference scene at 1280x720, samples = 1.
 
-Median ms/frame (readback included) with the shadow buffer cached, as a ratio
+Median ms/frame (readback included) for planar shadows and the shadow buffer
+(cached) with each filter, as a ratio
 to the same scene without shadows, for a point light at (-3, 4, -2) and a
 directional light travelling along (1, -2, 1); then the cost of one
 shadow-buffer render at 1024/2048/4096.
@@ -28,7 +29,9 @@ def with_light(scene, light: dict, shadow: dict | None):
     s = scene.model_copy(deep=True)
     s.lights = [
         s.lights[0],
-        gloam.scene_from_dict({"lights": [{**light, "shadow": shadow}]}).lights[0],
+        gloam.scene_from_dict(
+            {"lights": [{**light, "shadow": shadow}], "objects": [{"name": "ground", "mesh": "plane"}]}
+        ).lights[0],
     ]
     return s
 
@@ -44,18 +47,24 @@ def main() -> None:
             f"renderer: {r.info()['renderer']}  (1280x720, samples 1, {args.frames} frames, "
             "median, shadow buffers cached)"
         )
-        print("| light | none ms | hard | pcf (16 taps) | pcss (16 taps) |")
-        print("|---|---|---|---|---|")
+        print("| light | none ms | planar | hard | pcf (16 taps) | pcss (16 taps) |")
+        print("|---|---|---|---|---|---|")
         for name, light in LIGHTS.items():
             # "none" before and after (a shared machine drifts); a shadowed scene is
             # timed in one run, its buffer cached (alternating scenes would re-render it)
             none0 = median_ms(r, with_light(base, light, None), args.frames, **kw)
+            configs = {
+                "planar": {"technique": "planar", "receiver": "ground"},
+                "hard": {"filter": "hard"},
+                "pcf": {"filter": "pcf"},
+                "pcss": {"filter": "pcss"},
+            }
             ms = {
-                flt: median_ms(r, with_light(base, light, {"filter": flt}), args.frames, **kw)
-                for flt in ("hard", "pcf", "pcss")
+                name: median_ms(r, with_light(base, light, sh), args.frames, **kw)
+                for name, sh in configs.items()
             }
             none = (none0 + median_ms(r, with_light(base, light, None), args.frames, **kw)) / 2
-            cells = [f"{ms[f]:.1f} ({ms[f] / none:.2f}x)" for f in ("hard", "pcf", "pcss")]
+            cells = [f"{v:.1f} ({v / none:.2f}x)" for v in ms.values()]
             print(f"| {name} | {none:.1f} | " + " | ".join(cells) + " |")
         print()
         print("| shadow-buffer render | 1024 | 2048 | 4096 |")

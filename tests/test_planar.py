@@ -147,8 +147,8 @@ def test_raytraced_technique_renders_the_reference(renderer):
     assert renderer.stats["raytraced_frames"] > before
     mask = ground_mask(renderer, s)
     assert ((ref < 0.95) & mask).sum() > 100
-    # the forward pass read back through the visibility AOV: the CPU values, in 16-bit float
-    np.testing.assert_allclose(vis, ref, atol=1e-3)
+    # the lit pass read back through the visibility AOV: the CPU values, to 8 bits
+    np.testing.assert_allclose(vis, ref, atol=0.5 / 255 + 1e-6)
     img = renderer.render(s).astype(int)
     shadowed = mask & (ref == 0.0)
     lit = mask & (ref == 1.0)

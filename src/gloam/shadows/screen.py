@@ -8,8 +8,8 @@ rather than as a buffer seen from the light:
 - ``raytraced``: Embree's per-pixel visibility (:mod:`gloam.shadows.raytraced`),
   traced on the CPU from the rasterized positions and uploaded into a channel.
 
-Up to four such lights per frame share one RGBA16F texture the size of the
-frame; the lit pass reads channel m at its own pixel (``screen_visibility.glsl``).
+Up to four such lights per frame share one RGBA8 texture the size of the
+frame (visibility to 1/255); the lit pass reads channel m at its own pixel (``screen_visibility.glsl``).
 Planar channels are read by their receiver only, ray-traced ones by every
 surface. The texture is one sample per pixel: with MSAA the shadow edges of
 these two techniques are not anti-aliased.
@@ -75,7 +75,7 @@ class ScreenVisibility:
     def _target(self, w: int, h: int):
         t = self._targets.get((w, h))
         if t is None:
-            tex = self.r.ctx.texture((w, h), 4, dtype="f2")
+            tex = self.r.ctx.texture((w, h), 4)
             tex.filter = (self.r.ctx.NEAREST, self.r.ctx.NEAREST)
             t = self._targets[(w, h)] = (tex, self.r.ctx.framebuffer([tex]))
         return t
@@ -97,16 +97,21 @@ class ScreenVisibility:
                 f"or 'raytraced', got {len(lights)}"
             )
         tex, fbo = self._target(w, h)
-        values = np.ones((h, w, 4), np.float32)
+        values = None
         for m, (i, light) in enumerate(lights):
             sh = light.shadow
             state.channels.append(
                 ScreenChannel(i, m, sh.technique, sh.receiver if sh.technique == "planar" else None)
             )
             if sh.technique == "raytraced":
+                if values is None:
+                    values = np.ones((h, w, 4), np.float32)
                 values[..., m] = self._raytraced(scene, i, camera, w, h, signature)
-        # the lit pass reads texelFetch(gl_FragCoord): GL rows are bottom-up
-        tex.write(np.ascontiguousarray(values[::-1]).astype("f2").tobytes())
+        if values is None:  # planar only: a clear, no upload
+            fbo.use()
+            fbo.clear(1.0, 1.0, 1.0, 1.0)
+        else:  # the lit pass reads texelFetch(gl_FragCoord): GL rows are bottom-up
+            tex.write(np.round(np.ascontiguousarray(values[::-1]) * 255).astype(np.uint8).tobytes())
         self.r.ctx.__enter__()
         for c in state.channels:
             if c.technique == "planar":
