@@ -30,7 +30,10 @@ def with_light(scene, light: dict, shadow: dict | None):
     s.lights = [
         s.lights[0],
         gloam.scene_from_dict(
-            {"lights": [{**light, "shadow": shadow}], "objects": [{"name": "ground", "mesh": "plane"}]}
+            {
+                "lights": [{**light, "shadow": shadow}],
+                "objects": [{"name": "ground", "mesh": "plane"}],  # a planar receiver's name
+            }
         ).lights[0],
     ]
     return s

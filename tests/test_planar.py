@@ -81,7 +81,8 @@ def test_overlapping_faces_darken_each_pixel_once(renderer):
     vis = renderer.render_aovs(s, ["visibility"])["visibility1"]
     g = vis[ground_mask(renderer, s)]
     assert (g < 0.75).mean() > 0.02
-    assert set(np.unique(g).round(3)) <= {0.5, 1.0}
+    # one value in shadow (0.5 to 8 bits), never 0.25 where faces overlap
+    assert np.all((np.abs(g - 0.5) <= 1 / 255) | (g == 1.0))
 
 
 def test_planar_shadow_only_on_the_receiver(renderer):

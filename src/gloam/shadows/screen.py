@@ -9,7 +9,8 @@ rather than as a buffer seen from the light:
   traced on the CPU from the rasterized positions and uploaded into a channel.
 
 Up to four such lights per frame share one RGBA8 texture the size of the
-frame (visibility to 1/255); the lit pass reads channel m at its own pixel (``screen_visibility.glsl``).
+frame (visibility to 1/255); the lit pass reads channel m at its own pixel
+(``screen_visibility.glsl``).
 Planar channels are read by their receiver only, ray-traced ones by every
 surface. The texture is one sample per pixel: with MSAA the shadow edges of
 these two techniques are not anti-aliased.
