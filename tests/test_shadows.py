@@ -159,3 +159,42 @@ def test_poisson_disk_prefixes_cover_the_disk():
         assert np.linalg.norm(q.mean(0)) < 0.25, n  # centred, not one-sided
         gaps = np.linalg.norm(q[:, None] - q[None], axis=2) + 9 * np.eye(n)
         assert gaps.min() > 0.8 / np.sqrt(n), n  # no clumps
+
+
+@pytest.mark.parametrize(
+    "light",
+    [
+        {"type": "directional", "direction": [1, -1, 0], "angle": 4},
+        {"type": "point", "position": [-6, 6, 0], "intensity": 40, "radius": 0.4},
+    ],
+    ids=["directional", "point"],
+)
+def test_pcss_contact_hardening_like_the_reference(renderer, light):
+    """A tall thin wall on the ground, seen from above: the side edge of its
+    shadow is soft, and the penumbra widens with the distance from the wall as
+    in the ray-traced reference (and unlike PCF's fixed width)."""
+    from gloam.shadows.raytraced import visibility_from_renderer
+
+    from .test_raytraced import GROUND, cube_scene
+
+    wall = {"mesh": "cube", "size": 1, "position": [-1.5, 1.5, 0], "scale": [0.2, 3, 1]}
+    s = cube_scene({**light, "shadow": {"filter": "pcss", "samples": 32}}, objects=[GROUND, wall])
+    vis = renderer.render_aovs(s, ["visibility", "position"])
+    v, p = vis["visibility1"], vis["position"]
+    ref = visibility_from_renderer(renderer, s, 1, samples=64, seed=2)
+    x = p[p.shape[0] // 2, :, 0]
+    side = p[:, 0, 2] > 0  # rows past the wall's side edge (z = 0.5)
+
+    def widths(img):
+        out = []
+        for d in (0.4, 1.4, 2.4):  # distance from the wall's face along the shadow
+            col = int(np.argmin(np.abs(x - (-1.4 + d))))
+            cols = (col - 1, col, col + 1)
+            out.append(np.mean([((img[side, c] > 0.05) & (img[side, c] < 0.95)).sum() for c in cols]))
+        return out
+
+    got, want = widths(v), widths(ref)
+    assert got[0] < got[1] < got[2], (got, want)
+    assert got[2] >= got[0] + 3, (got, want)  # measurably wider far from the contact
+    for g, r in zip(got, want, strict=True):
+        assert abs(g - r) <= max(2.0, 0.4 * r), (got, want)
