@@ -190,7 +190,8 @@ def test_pcss_contact_hardening_like_the_reference(renderer, light):
         for d in (0.4, 1.4, 2.4):  # distance from the wall's face along the shadow
             col = int(np.argmin(np.abs(x - (-1.4 + d))))
             cols = (col - 1, col, col + 1)
-            out.append(np.mean([((img[side, c] > 0.05) & (img[side, c] < 0.95)).sum() for c in cols]))
+            soft = [((img[side, c] > 0.05) & (img[side, c] < 0.95)).sum() for c in cols]
+            out.append(np.mean(soft))
         return out
 
     got, want = widths(v), widths(ref)
