@@ -114,6 +114,34 @@ def _frame_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--width", type=_positive, help="image width (default: the scene's)")
     p.add_argument("--height", type=_positive, help="image height (default: the scene's)")
     p.add_argument("--samples", type=_positive, help="MSAA samples, 1 = off (default: scene's)")
+    p.add_argument(
+        "--fog",
+        choices=("none", "linear", "exp", "exp2", "height", "volumetric"),
+        help="override the scene's fog mode (its other [fog] keys kept; none: no fog)",
+    )
+
+
+def apply_fog_override(scene, mode: str | None):
+    """``--fog MODE``: the scene with its fog mode replaced (other fog keys kept)."""
+    if mode is None:
+        return scene
+    from pydantic import ValidationError
+
+    from .scene import Fog
+
+    s = scene.model_copy(deep=True)
+    if mode == "none":
+        s.fog = None
+        return s
+    keys = s.fog.model_dump(exclude_unset=True) if s.fog is not None else {}
+    if mode in ("height", "volumetric"):
+        keys.pop("table", None)  # a table serves linear, exp and exp2 only
+    try:
+        s.fog = Fog(**{**keys, "mode": mode})
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        raise GloamError(f"{scene.source}: --fog {mode}: {err['msg']}") from None
+    return s
 
 
 def demo_scene():
@@ -129,6 +157,7 @@ def _render_to(scene, args, aovs, out) -> None:
     from .outputs import write_outputs
     from .renderer import Renderer
 
+    scene = apply_fog_override(scene, getattr(args, "fog", None))
     t0 = time.perf_counter()
     with Renderer() as r:
         image = r.render(scene, width=args.width, height=args.height, samples=args.samples)

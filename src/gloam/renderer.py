@@ -24,6 +24,7 @@ from . import camera as cam
 from .colors import srgb_to_linear
 from .context import create_context, gl_info
 from .errors import GloamError, SceneError
+from .fog import FogPasses
 from .meshes import MeshPart, load_mesh_file, primitive
 from .scene import PRIMITIVES, Camera, Scene, SceneObject, world_matrices
 from .shaderlib import ProgramCache
@@ -32,6 +33,10 @@ from .shadows.screen import ScreenState, ScreenVisibility
 from .transforms import normal_matrix
 
 GL_FRAMEBUFFER_SRGB = 0x8DB9
+#: fog modes whose sky is exactly the fog colour (f = 0 at infinite distance)
+FLAT_SKY = ("linear", "exp", "exp2")
+#: texture units of the fog passes (0: diffuse map, 1-8: shadow buffers, 9: screen visibility)
+FOG_UNITS = {"volume": 11, "dist": 12}  # the fog table: FogPasses.TABLE_UNIT (10)
 GL_SRGB8_ALPHA8 = 0x8C43
 AOV_NAMES = ("depth", "normal", "albedo", "position", "visibility")
 SHADINGS = ("blinn-phong", "bare")
@@ -131,6 +136,8 @@ class Renderer:
         self.max_texture_size = int(self.ctx.info["GL_MAX_TEXTURE_SIZE"])
         self.shadow_maps = ShadowMaps(self)
         self.screen_visibility = ScreenVisibility(self)
+        self.fog = FogPasses(self)
+        self._empty_vaos: dict[int, object] = {}
         self._closed = False
 
     # --- lifetime ---------------------------------------------------------------
@@ -149,6 +156,10 @@ class Renderer:
         self.ctx.__enter__()
         self.shadow_maps.release()
         self.screen_visibility.release()
+        self.fog.release()
+        for vao in self._empty_vaos.values():
+            vao.release()
+        self._empty_vaos.clear()
         for parts in self._meshes.values():
             for gpu in parts:
                 gpu.release()
@@ -391,15 +402,6 @@ class Renderer:
         view = cam.view_matrix(camera)
         proj = cam.projection_matrix(camera, w / h)
         shadow = self._shadow_state(scene, draws, camera, w, h, view, proj)
-        target = self._target(w, h, s)
-
-        target.fbo.use()
-        ctx.viewport = (0, 0, w, h)
-        ctx.enable_only(ctx.DEPTH_TEST)
-        ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
-        bg = srgb_to_linear(scene.render.background)
-        target.fbo.clear(float(bg[0]), float(bg[1]), float(bg[2]), 1.0, depth=1.0)
-
         lights, n_lights = self._light_uniforms(scene)
         frame = {
             "u_view": _mat4(view),
@@ -410,19 +412,46 @@ class Renderer:
             **lights,
             **shadow.uniforms,
         }
+        fog = scene.fog if shading != "bare" else None
+        fog_defines: dict[str, object] = {}
+        if fog is not None:
+            fog_defines, fog_uniforms = self.fog.state(scene)
+            frame.update(fog_uniforms)
+            frame.update(self._view_ray_uniforms(camera, view, proj))
+            if fog.mode == "volumetric":
+                frame.update(self._volumetric(scene, draws, camera, w, h, frame, shadow, n_lights))
+        target = self._target(w, h, s)
+
+        target.fbo.use()
+        ctx.viewport = (0, 0, w, h)
+        ctx.enable_only(ctx.DEPTH_TEST)
+        ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
+        bg = srgb_to_linear(scene.render.background)
+        sky_fogged = fog is not None and fog.background
+        clear = srgb_to_linear(fog.color) if sky_fogged and fog.mode in FLAT_SKY else bg
+        target.fbo.clear(float(clear[0]), float(clear[1]), float(clear[2]), 1.0, depth=1.0)
+
         seen: set[int] = set()
         for d in draws:
             if shading == "bare":
                 prog = self.programs.get("mesh.vert", "bare.frag")
             else:
-                defines: dict[str, object] = {"NUM_LIGHTS": n_lights, **shadow.defines}
+                defines: dict[str, object] = {
+                    "NUM_LIGHTS": n_lights,
+                    **shadow.defines,
+                    **fog_defines,
+                }
                 if d.texture is not None:
                     defines["HAS_DIFFUSE_MAP"] = True
                 prog = self.programs.get("mesh.vert", "forward.frag", defines)
             self._frame_uniforms(prog, frame, seen)
             for name, value in shadow.uniforms_for(d.obj).items():
                 self._set(prog, name, value)
+            if fog is not None:
+                self._set(prog, "u_fog_enabled", bool(d.obj.fog))
             self._draw_object(prog, d)
+        if sky_fogged and fog.mode not in FLAT_SKY:
+            self._background(fog_defines, frame, bg, w, h)
         if target.resolve is not target.fbo:
             ctx.copy_framebuffer(target.resolve, target.fbo)
         data = target.resolve.read(components=3, alignment=1)
@@ -430,6 +459,86 @@ class Renderer:
         self.stats["frames"] += 1
         image = np.frombuffer(data, np.uint8).reshape(h, w, 3)
         return np.ascontiguousarray(image[::-1])  # GL rows are bottom-up: flip once, here
+
+    # --- fog ----------------------------------------------------------------------
+
+    @staticmethod
+    def _view_ray_uniforms(camera, view, proj) -> dict[str, object]:
+        return {
+            "u_inv_view_proj": _mat4(np.linalg.inv(proj @ view)),
+            "u_near": float(camera.near),
+        }
+
+    def _fullscreen(self, prog) -> None:
+        vao = self._empty_vaos.get(prog.glo)
+        if vao is None:
+            vao = self._empty_vaos[prog.glo] = self.ctx.vertex_array(prog, [])
+        vao.render(vertices=3)
+
+    def _background(self, fog_defines, frame, bg, w, h) -> None:
+        """The sky through height or volumetric fog: drawn after the geometry at the
+        far plane with a <= depth test, so only pixels no surface covers shade it."""
+        prog = self.programs.get(
+            "fullscreen.vert", "background.frag", {**fog_defines, "VIEW_RAY": True}
+        )
+        for name, value in frame.items():
+            self._set(prog, name, value)
+        self._set(prog, "u_fog_enabled", True)
+        self._set(prog, "u_background", tuple(map(float, bg)))
+        self._set(prog, "u_viewport", (float(w), float(h)))
+        ctx = self.ctx
+        ctx.disable(ctx.CULL_FACE)
+        ctx.depth_func = "<="
+        ctx.depth_mask = False
+        self._fullscreen(prog)
+        ctx.depth_mask = True
+        ctx.depth_func = "<"
+
+    def _volumetric(self, scene, draws, camera, w, h, frame, shadow, n_lights) -> dict:
+        """Volumetric fog: march length per low-resolution pixel, then the march
+        (volumetric.frag); returns the uniforms the lit pass composites it with."""
+        fog = scene.fog
+        ctx = self.ctx
+        lw, lh = max(1, round(w * fog.resolution)), max(1, round(h * fog.resolution))
+        far = float(fog.max_distance or camera.far)
+        # 1. distance to the surface along each ray (the sky: far)
+        fbo, dist_tex = self._float_target(lw, lh, 1)
+        fbo.use()
+        ctx.viewport = (0, 0, lw, lh)
+        ctx.enable_only(ctx.DEPTH_TEST)
+        fbo.clear(far, 0.0, 0.0, 0.0, depth=1.0)
+        prog = self.programs.get("mesh.vert", "distance.frag")
+        for name in ("u_view", "u_proj", "u_eye", "u_ortho"):
+            self._set(prog, name, frame[name])
+        for d in draws:
+            self._draw_object(prog, d)
+        # 2. the march, through the shadow buffers
+        vfbo, vol = self.fog.volume_target(lw, lh)
+        vfbo.use()
+        ctx.viewport = (0, 0, lw, lh)
+        ctx.enable_only(0)
+        defines = {k: v for k, v in shadow.defines.items() if k != "USE_SCREEN_VISIBILITY"}
+        prog = self.programs.get("fullscreen.vert", "volumetric.frag",
+                                 {"NUM_LIGHTS": n_lights, "VIEW_RAY": True, **defines})  # fmt: skip
+        for name, value in frame.items():
+            self._set(prog, name, value)
+        dist_tex.filter = (ctx.NEAREST, ctx.NEAREST)
+        dist_tex.repeat_x = dist_tex.repeat_y = False
+        dist_tex.use(FOG_UNITS["dist"])
+        self._set(prog, "u_vol_dist", FOG_UNITS["dist"])
+        self._set(prog, "u_vol_params", (float(fog.density), float(fog.albedo),
+                                         float(fog.anisotropy), float(fog.steps)))  # fmt: skip
+        rng = np.random.default_rng(fog.seed)
+        self._set(prog, "u_vol_seed", tuple(map(float, rng.uniform(0, 1024, 2))))
+        self._fullscreen(prog)
+        self.stats["volumetric_passes"] += 1
+        vol.use(FOG_UNITS["volume"])
+        return {
+            "u_vol": FOG_UNITS["volume"],
+            "u_vol_dist": FOG_UNITS["dist"],
+            "u_vol_scale": (lw / w, lh / h),
+            "u_vol_max": far,
+        }
 
     def _shadow_state(self, scene, draws, camera, w, h, view, proj) -> _ShadowState:
         """Shadow buffers and screen visibility brought up to date, and the defines

@@ -244,6 +244,7 @@ class SceneObject(Model):
     visible: bool = True
     cast_shadows: bool = True
     receive_shadows: bool = True
+    fog: bool = Field(True, description="false: this object is drawn unfogged")
     material: Material = Field(default_factory=Material)
 
     @model_validator(mode="after")
@@ -266,9 +267,53 @@ class SceneObject(Model):
         return self
 
 
+FOG_MODES = ("linear", "exp", "exp2", "height", "volumetric")
+
+
+class Fog(Model):
+    """Fog (``[fog]``): the lecture's blend ``c = f c_surface + (1 - f) c_fog``.
+
+    ``mode``: linear (start, end), exp / exp2 (density), height (density falling
+    off exponentially above base_height, integrated along the view ray) or
+    volumetric (Beer's law plus single scattering of the shadowed lights,
+    ray-marched). See docs/scene-format.md."""
+
+    mode: Literal["linear", "exp", "exp2", "height", "volumetric"] = "exp2"
+    color: Color = Field((0.6, 0.65, 0.7), description="sRGB fog colour")
+    start: float = Field(0.0, ge=0.0, description="linear: distance where fog begins")
+    end: float = Field(50.0, gt=0.0, description="linear: distance where fog is total")
+    density: float = Field(0.05, ge=0.0, description="exp, exp2, height, volumetric: per unit")
+    distance: Literal["radial", "planar"] = Field(
+        "radial", description="radial: Euclidean distance to the eye; planar: |z_eye|"
+    )
+    table: bool = Field(False, description="linear/exp/exp2: look f up in a precomputed table")
+    height_falloff: float = Field(0.5, gt=0.0, description="height: density e-folds per unit")
+    base_height: float = Field(0.0, description="height: where density is `density`")
+    albedo: float = Field(0.9, ge=0.0, le=1.0, description="volumetric: scattering/extinction")
+    anisotropy: float = Field(0.0, gt=-1.0, lt=1.0, description="volumetric: Henyey-Greenstein g")
+    steps: int = Field(64, ge=1, le=1024, description="volumetric: ray-march steps")
+    resolution: float = Field(
+        0.25, gt=0.0, le=1.0, description="volumetric: march resolution, fraction of the image"
+    )
+    seed: int = Field(0, ge=0, description="volumetric: jitter seed")
+    max_distance: float | None = Field(
+        None, gt=0.0, description="volumetric: march length for the sky (default: camera far)"
+    )
+    background: bool = Field(True, description="fog the background too")
+
+    @model_validator(mode="after")
+    def _check(self) -> Fog:
+        if self.mode == "linear" and self.end <= self.start:
+            raise ValueError(f"end ({self.end}) must be greater than start ({self.start})")
+        if self.table and self.mode not in ("linear", "exp", "exp2"):
+            raise ValueError(f"table applies to modes linear, exp and exp2, not {self.mode!r}")
+        return self
+
+
 class Scene(Model):
     render: RenderSettings = Field(default_factory=RenderSettings)
     camera: Camera = Field(default_factory=Camera)
+    fog: Fog | None = Field(None, description="fog; none by default")
     lights: list[Light] = Field(default_factory=list)
     objects: list[SceneObject] = Field(default_factory=list)
     #: folder that relative paths (meshes, textures) are resolved against

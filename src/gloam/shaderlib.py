@@ -1,6 +1,7 @@
 """GLSL program composition: ``#include "chunk.glsl"`` resolved in Python
 (recursively, with a cycle guard and ``#line`` directives), features switched
-by ``#define``s, and compile errors that print the failing source lines.
+by ``#define``s, a chunk's ``#extension`` lines hoisted under ``#version``, and
+compile errors that print the failing source lines.
 
 Each program is a vertex and a fragment file in ``gloam/shaders/``; the sorted
 define set is the program-cache key (three.js' WebGLPrograms habit)."""
@@ -60,10 +61,14 @@ def compose(name: str, defines: dict[str, object] | None = None) -> Source:
         return out
 
     head = [GLSL_VERSION]
+    body = expand(name, ())
+    # a chunk's #extension lines must precede all code: hoist them under #version
+    extensions = [line for line in body if line.lstrip().startswith("#extension")]
+    head += list(dict.fromkeys(e.strip() for e in extensions))
+    body = ["" if line.lstrip().startswith("#extension") else line for line in body]
     for key in sorted(defines or {}):
         value = (defines or {})[key]
         head.append(f"#define {key}" if value is True else f"#define {key} {value}")
-    body = expand(name, ())
     return Source("\n".join(head + body) + "\n", files)
 
 

@@ -19,6 +19,9 @@ uniform int u_visibility_light;   // the visibility AOV: which light (lights.gls
 
 #include "material.glsl"
 #include "blinn_phong.glsl"
+#ifdef USE_FOG
+#include "fog.glsl"
+#endif
 
 void main() {
     Surface s = material_surface(v_normal);
@@ -29,6 +32,8 @@ void main() {
     vec3 V = u_ortho ? -u_view_dir : normalize(u_eye - v_world);
     vec3 color = shade_blinn_phong(s, v_world, V);
     // [environment mapping chunk]
-    // [fog chunk: c = f c_surface + (1 - f) c_fog]
+#ifdef USE_FOG
+    color = apply_fog(color, v_world, v_view_depth);   // c = f c_surface + (1 - f) c_fog
+#endif
     frag_color = vec4(color, 1.0);
 }

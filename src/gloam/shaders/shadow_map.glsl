@@ -44,8 +44,10 @@
 #define POISSON_TAPS 32
 
 #if SHADOW_SLOTS > 0
+#ifndef SHADOW_FROM_WORLD
 in vec4 v_shadow[SHADOW_SLOTS];
 in vec4 v_shadow_n[SHADOW_SLOTS];
+#endif
 uniform float u_shadow_texel[SHADOW_SLOTS];
 uniform vec4 u_shadow_params[SHADOW_SLOTS];
 uniform vec4 u_shadow_size[SHADOW_SLOTS];
@@ -91,6 +93,14 @@ float linear_depth(int k, float d) {
 // The light-clip position of P after the normal offset
 //   Po = P + N * normal_bias * texel(P) * max(sin(theta), 0.2)
 // (texel(P): world size of a shadow-map texel at P; theta: angle between N and L).
+// the point light's atlas view that sees direction d (major axis)
+int cube_face(vec3 d) {
+    vec3 a = abs(d);
+    if (a.x >= a.y && a.x >= a.z) return d.x > 0.0 ? 0 : 1;
+    if (a.y >= a.z) return d.y > 0.0 ? 2 : 3;
+    return d.z > 0.0 ? 4 : 5;
+}
+
 ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized) {
     float n_len = length(N_unnormalized);
     vec3 N = N_unnormalized / n_len;
@@ -102,18 +112,14 @@ ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized) {
     float offset = u_shadow_params[k].y * u_shadow_texel[k] * dist * max(sin_t, 0.2);
     vec4 c;
     int j = 6 * k;
-    if (cube == 1) {  // pick the face by the major axis of Po - light
+    if (cube == 1) {
         vec3 Po = P + N * offset;
-        vec3 d = Po - light.xyz;
-        vec3 a = abs(d);
-        int face;
-        if (a.x >= a.y && a.x >= a.z) face = d.x > 0.0 ? 0 : 1;
-        else if (a.y >= a.z) face = d.y > 0.0 ? 2 : 3;
-        else face = d.z > 0.0 ? 4 : 5;
-        j += face;
+        j += cube_face(Po - light.xyz);
         c = u_shadow_matrix[j] * vec4(Po, 1.0);
     } else {
+#ifndef SHADOW_FROM_WORLD
         c = v_shadow[k] + (offset / n_len) * v_shadow_n[k];
+#endif
     }
     c.xyz /= c.w;
     ShadowCoord sc;
@@ -205,6 +211,44 @@ float shadow_map_visibility(int k, vec3 P, vec3 N) {
 #if SHADOW_SLOTS > 3
     if (k == 3) return shadow_lookup(u_shadow_cmp_3, u_shadow_raw_3, 3, SHADOW_FILTER_3, SHADOW_CUBE_3,
                                      P, N);
+#endif
+    return 1.0;
+}
+
+// The volumetric march's lookup (volumetric.frag, compiled with
+// SHADOW_FROM_WORLD): slot k's visibility at a point P of the medium, no normal
+// offset. c: P's light-clip coordinate for one-view slots (the march steps it
+// linearly along the ray instead of multiplying a matrix per step); point
+// lights pick their face from P. One nearest depth test: the jitter and the
+// low-resolution march smooth the shafts' edges, at a quarter of the cost of a
+// bilinear compare. Outside the buffer's view, unshadowed.
+float shadow_march_lookup(sampler2D raw, int k, int cube, vec3 P, vec4 c) {
+    vec4 tile = vec4(0.0, 0.0, 1.0, 1.0);
+    if (cube == 1) {
+        int j = 6 * k + cube_face(P - u_shadow_light[k].xyz);
+        c = u_shadow_matrix[j] * vec4(P, 1.0);
+        tile = u_shadow_tile[j];
+    }
+    if (c.w <= 0.0) return 1.0;   // behind the light's view
+    c.xyz /= c.w;
+    vec2 uv = c.xy * 0.5 + 0.5;
+    if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))) || c.z >= 1.0) return 1.0;
+    float depth = c.z * 0.5 + 0.5 - u_shadow_params[k].x;
+    return textureLod(raw, tile.xy + uv * tile.zw, 0.0).r >= depth ? 1.0 : 0.0;
+}
+
+float shadow_map_visibility_march(int k, vec3 P, vec4 c) {
+#if SHADOW_SLOTS > 0
+    if (k == 0) return shadow_march_lookup(u_shadow_raw_0, 0, SHADOW_CUBE_0, P, c);
+#endif
+#if SHADOW_SLOTS > 1
+    if (k == 1) return shadow_march_lookup(u_shadow_raw_1, 1, SHADOW_CUBE_1, P, c);
+#endif
+#if SHADOW_SLOTS > 2
+    if (k == 2) return shadow_march_lookup(u_shadow_raw_2, 2, SHADOW_CUBE_2, P, c);
+#endif
+#if SHADOW_SLOTS > 3
+    if (k == 3) return shadow_march_lookup(u_shadow_raw_3, 3, SHADOW_CUBE_3, P, c);
 #endif
     return 1.0;
 }

@@ -1,0 +1,66 @@
+"""Fog modes on the reference scene at 1280x720, samples = 1: median ms/frame
+(readback included) as a ratio to the same scene without fog. The volumetric
+row has a spot light with a shadow buffer (cached) and 64 steps at the default
+march resolution (a quarter of the image size per axis).
+
+    cd benchmarks && ../.venv/bin/python bench_fog.py [--frames 20]
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from bench_frame import REFERENCE, median_ms
+
+import gloam
+
+MODES = {
+    "linear": {"mode": "linear", "start": 2, "end": 20},
+    "exp": {"mode": "exp", "density": 0.1},
+    "exp2": {"mode": "exp2", "density": 0.08},
+    "exp2 + table": {"mode": "exp2", "density": 0.08, "table": True},
+    "height": {"mode": "height", "density": 0.3, "height_falloff": 1.0},
+    "volumetric (64 steps, 1/4 res)": {"mode": "volumetric", "density": 0.08, "steps": 64},
+    "volumetric (64 steps, 1/2 res)": {
+        "mode": "volumetric",
+        "density": 0.08,
+        "steps": 64,
+        "resolution": 0.5,
+    },
+}
+SPOT = {
+    "type": "spot",
+    "position": [-3, 4, -2],
+    "target": [0, 0, 0],
+    "outer": 40,
+    "inner": 35,
+    "intensity": 25,
+    "shadow": {"filter": "hard"},
+}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--frames", type=int, default=20)
+    args = ap.parse_args()
+    base = gloam.load_scene(REFERENCE)
+    base.lights = [base.lights[0], gloam.scene_from_dict({"lights": [SPOT]}).lights[0]]
+    kw = {"width": 1280, "height": 720, "samples": 1}
+    with gloam.Renderer() as r:
+        print(f"renderer: {r.info()['renderer']}  (1280x720, samples 1, {args.frames} frames)")
+        none0 = median_ms(r, base, args.frames, **kw)
+        rows = []
+        for name, fog in MODES.items():
+            s = base.model_copy(deep=True)
+            s.fog = gloam.Fog(**fog)
+            rows.append((name, median_ms(r, s, args.frames, **kw)))
+        none = (none0 + median_ms(r, base, args.frames, **kw)) / 2
+        print("| fog | ms/frame | ratio to no fog |")
+        print("|---|---|---|")
+        print(f"| none | {none:.1f} | 1.00x |")
+        for name, ms in rows:
+            print(f"| {name} | {ms:.1f} | {ms / none:.2f}x |")
+
+
+if __name__ == "__main__":
+    main()
