@@ -196,6 +196,7 @@ def test_objects_can_opt_out(renderer):
 # --- volumetric -------------------------------------------------------------------------
 
 SUN_DIR = np.array([0.3, -1.0, -0.4])
+BLACK = {"diffuse": [0, 0, 0], "specular": [0, 0, 0]}
 
 
 def dark_wall_scene(**fog):
@@ -206,7 +207,7 @@ def dark_wall_scene(**fog):
         camera={"position": [0, 0, 0], "target": [0, 0, -1], "fov": 50},
         lights=[{"type": "directional", "direction": SUN_DIR.tolist(), "intensity": 3.0}],
         objects=[{"name": "wall", "mesh": "plane", "size": 100, "position": [0, 0, -8],
-                  "rotation": [90, 0, 0], "material": {"diffuse": [0, 0, 0], "specular": [0, 0, 0]}}],
+                  "rotation": [90, 0, 0], "material": BLACK}],
         fog={"mode": "volumetric", "density": 0.15, "albedo": 0.8, "anisotropy": 0.3, **fog},
     )  # fmt: skip
 
