@@ -115,3 +115,24 @@ def test_no_gl_gives_one_line_and_exit_2(monkeypatch, capsys):
     assert err.startswith("gloam: error: no usable OpenGL 3.3 context") and "apt-get install" in err
     assert "\n" not in err
     assert c.default_backend() == "no-such-backend"
+
+
+def test_fog_override(tmp_path):
+    scene = str(REPO / "examples" / "fog" / "exp2.toml")
+    a, b = tmp_path / "a.png", tmp_path / "b.png"
+    assert main(["render", scene, "-o", str(a), *SMALL, "-q"]) == 0
+    assert main(["render", scene, "-o", str(b), *SMALL, "--fog", "none", "-q"]) == 0
+    from PIL import Image
+
+    fogged, clear = np.asarray(Image.open(a)), np.asarray(Image.open(b))
+    assert np.abs(fogged.astype(int) - clear.astype(int)).mean() > 10
+    c = tmp_path / "c.png"  # the table key is dropped for modes that take none
+    assert main(["render", scene, "-o", str(c), *SMALL, "--fog", "height", "-q"]) == 0
+    p = run("render", scene, "-o", str(tmp_path / "d.png"), "--fog", "smoke")
+    assert p.returncode == 2 and "invalid choice: 'smoke'" in p.stderr
+
+
+def test_fog_examples_render(tmp_path):
+    for path in sorted((REPO / "examples" / "fog").glob("*.toml")):
+        out = tmp_path / f"{path.stem}.png"
+        assert main(["render", str(path), "-o", str(out), *SMALL, "-q"]) == 0, path

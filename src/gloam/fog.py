@@ -143,7 +143,7 @@ class FogPasses:
     def __init__(self, renderer) -> None:
         self.r = renderer
         self._table: tuple[tuple, object, float] | None = None
-        self._targets: dict[tuple[int, int], list] = {}
+        self._targets: dict[tuple[int, int, int], list] = {}
 
     def release(self) -> None:
         if self._table is not None:
@@ -181,12 +181,13 @@ class FogPasses:
             defines["FOG_TABLE"] = True
         return defines, uniforms
 
-    def volume_target(self, lw: int, lh: int) -> list:
-        """[fbo, RGBA16F texture: rgb in-scattered light, a transmittance]."""
-        t = self._targets.get((lw, lh))
+    def volume_target(self, lw: int, lh: int, index: int = 0) -> list:
+        """[fbo, RGBA16F texture: rgb in-scattered light, a transmittance]; index 0
+        the march, 1 its blurred copy."""
+        t = self._targets.get((lw, lh, index))
         if t is None:
             ctx = self.r.ctx
             tex = ctx.texture((lw, lh), 4, dtype="f2")
             tex.repeat_x = tex.repeat_y = False
-            t = self._targets[(lw, lh)] = [ctx.framebuffer([tex]), tex]
+            t = self._targets[(lw, lh, index)] = [ctx.framebuffer([tex]), tex]
         return t

@@ -531,8 +531,16 @@ class Renderer:
         rng = np.random.default_rng(fog.seed)
         self._set(prog, "u_vol_seed", tuple(map(float, rng.uniform(0, 1024, 2))))
         self._fullscreen(prog)
-        self.stats["volumetric_passes"] += 1
+        # 3. a depth-aware 3 x 3 blur of the jittered march, into a second target
+        bfbo, blurred = self.fog.volume_target(lw, lh, 1)
+        bfbo.use()
+        prog = self.programs.get("fullscreen.vert", "volumetric_blur.frag")
         vol.use(FOG_UNITS["volume"])
+        self._set(prog, "u_vol_raw", FOG_UNITS["volume"])
+        self._set(prog, "u_vol_dist", FOG_UNITS["dist"])
+        self._fullscreen(prog)
+        self.stats["volumetric_passes"] += 1
+        blurred.use(FOG_UNITS["volume"])
         return {
             "u_vol": FOG_UNITS["volume"],
             "u_vol_dist": FOG_UNITS["dist"],
