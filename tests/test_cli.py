@@ -65,6 +65,8 @@ BAD_SCENES = {
         "bad.toml: objects[0].mesh: file not found",
     ),
     "bad toml": ("[camera\n", "bad.toml: invalid TOML"),
+    "bad fog": ('[fog]\nmode = "linear"\nstart = 9\nend = 3\n', "bad.toml: fog: end (3.0) must be"),
+    "fog mode": ('[fog]\nmode = "smog"\n', "bad.toml: fog.mode: expected 'linear'"),
 }
 
 
