@@ -92,6 +92,23 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--json", action="store_true", help="print the table as JSON")
     c.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
 
+    nm = sub.add_parser("normalmap", help="normal-map tools")
+    nm_sub = nm.add_subparsers(dest="tool", metavar="TOOL")
+    nm_sub.required = True
+    fh = nm_sub.add_parser(
+        "from-height", help="derive a tangent-space normal map from a height map"
+    )
+    fh.add_argument("height", help="height image: 8- or 16-bit grey (or the luminance of RGB)")
+    fh.add_argument("-o", "--output", required=True, help="normal map image (.png, ...)")
+    fh.add_argument(
+        "--strength", type=float, default=4.0, help="bump height in texels for h = 1 (default 4)"
+    )
+    fh.add_argument("--wrap", action="store_true", help="the height map tiles: wrap at the edges")
+    fh.add_argument("--method", choices=("sobel", "central"), default="sobel")
+    fh.add_argument("--green", choices=("+y", "-y"), default="+y",
+                    help="+y: OpenGL / glTF (default); -y: DirectX")  # fmt: skip
+    fh.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
+
     sub.add_parser("info", help="print the OpenGL renderer, version and limits")
     return p
 
@@ -222,6 +239,20 @@ def cmd_compare(args) -> int:
     return 0
 
 
+def cmd_normalmap(args) -> int:
+    from .images import check_output_path, write_image
+    from .normalmap import encode_normals, height_to_normal, read_height
+
+    out = check_output_path(args.output)
+    height = read_height(args.height)
+    normals = height_to_normal(height, args.strength, wrap=args.wrap, method=args.method)
+    write_image(out, encode_normals(normals, args.green))
+    if not args.quiet:
+        h, w = height.shape
+        print(f"wrote {out} ({w}x{h}, strength {args.strength}, green {args.green})")
+    return 0
+
+
 def cmd_info(args) -> int:
     from .context import create_context, gl_info
 
@@ -243,6 +274,7 @@ def main(argv: list[str] | None = None) -> int:
         "render": cmd_render,
         "demo": cmd_demo,
         "compare": cmd_compare,
+        "normalmap": cmd_normalmap,
         "info": cmd_info,
     }[args.command]
     try:

@@ -25,7 +25,9 @@ class MeshPart:
     #: from the file's material: linear diffuse factor and an sRGB texture (H, W, 4) uint8
     diffuse_linear: tuple[float, float, float] | None = None
     texture: np.ndarray | None = field(default=None, repr=False)
-    tangents: np.ndarray | None = None  # (N, 4) from the file, when present
+    tangents: np.ndarray | None = None  # (N, 4) xyz unit, w handedness (file or generated)
+    #: the file's tangent-space normal map (H, W, 3) uint8, linear
+    normal_texture: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def triangle_count(self) -> int:
@@ -252,13 +254,18 @@ def load_mesh_file(path: Path, smooth: bool = True, where: str = "") -> list[Mes
                 items.append((geom, np.asarray(transform, dtype=np.float64)))
     elif isinstance(loaded, trimesh.Trimesh):
         items.append((loaded, np.eye(4)))
-    parts = [_from_trimesh(m, t, smooth) for m, t in items if len(m.faces)]
+    file_tangents = []
+    if path.suffix.lower() in (".gltf", ".glb"):
+        from .normalmap import gltf_tangents
+
+        file_tangents = gltf_tangents(path)
+    parts = [_from_trimesh(m, t, smooth, file_tangents) for m, t in items if len(m.faces)]
     if not parts:
         raise SceneError(f"{prefix}{path}: the file contains no triangles")
     return parts
 
 
-def _from_trimesh(mesh, transform: np.ndarray, smooth: bool) -> MeshPart:
+def _from_trimesh(mesh, transform: np.ndarray, smooth: bool, file_tangents=()) -> MeshPart:
     pos = np.asarray(mesh.vertices, dtype=np.float64)
     idx = np.asarray(mesh.faces, dtype=np.uint32)
     had_normals = "vertex_normals" in mesh._cache.cache  # noqa: SLF001 (trimesh keeps file normals there)
@@ -283,13 +290,20 @@ def _from_trimesh(mesh, transform: np.ndarray, smooth: bool) -> MeshPart:
         if not smooth:
             part = flatten(part)
     part.diffuse_linear, part.texture = diffuse, texture
-    tangents = (
-        getattr(mesh, "vertex_attributes", {}).get("tangent")
-        if hasattr(mesh, "vertex_attributes")
-        else None
-    )
-    if tangents is not None and len(tangents) == len(part.positions):
-        part.tangents = np.asarray(tangents, dtype=np.float32)
+    # glTF TANGENT (read by gloam.normalmap: trimesh drops it), matched by POSITION
+    local = np.asarray(mesh.vertices, dtype=np.float64)
+    for fpos, ftan in file_tangents:
+        if fpos.shape == local.shape and np.allclose(fpos, local, atol=1e-6):
+            t = ftan[:, :3] @ transform[:3, :3].T
+            t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-30)
+            w = ftan[:, 3] * np.sign(np.linalg.det(transform[:3, :3]))
+            if had_normals and len(t) == len(part.positions):
+                part.tangents = np.concatenate([t, w[:, None]], 1).astype(np.float32)
+            break
+    mat = getattr(visual, "material", None)
+    normal_image = getattr(mat, "normalTexture", None) if mat is not None else None
+    if normal_image is not None and uvs is not None:
+        part.normal_texture = np.asarray(normal_image.convert("RGB"))
     return part
 
 

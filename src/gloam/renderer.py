@@ -36,7 +36,8 @@ GL_FRAMEBUFFER_SRGB = 0x8DB9
 #: fog modes whose sky is exactly the fog colour (f = 0 at infinite distance)
 FLAT_SKY = ("linear", "exp", "exp2")
 #: texture units of the fog passes (0: diffuse map, 1-8: shadow buffers, 9: screen visibility)
-FOG_UNITS = {"volume": 11, "dist": 12}  # the fog table: FogPasses.TABLE_UNIT (10)
+FOG_UNITS = {"volume": 11, "dist": 12}
+NORMAL_MAP_UNIT = 13  # the fog table: FogPasses.TABLE_UNIT (10)
 GL_SRGB8_ALPHA8 = 0x8C43
 AOV_NAMES = ("depth", "normal", "albedo", "position", "visibility")
 SHADINGS = ("blinn-phong", "bare")
@@ -87,6 +88,21 @@ class Draw:
     ambient: tuple[float, float, float]  # linear
     specular: tuple[float, float, float]  # linear
     texture: object | None
+    normal_texture: object | None = None  # linear RGB normal map
+    normal_object_space: bool = False
+    normal_green: float = 1.0  # +1 green up, -1 green down
+    normal_scale: float = 1.0
+
+    def defines(self) -> dict[str, object]:
+        """The material's compile-time features (one program per combination)."""
+        d: dict[str, object] = {}
+        if self.texture is not None:
+            d["HAS_DIFFUSE_MAP"] = True
+        if self.normal_texture is not None:
+            d["HAS_NORMAL_MAP"] = True
+            if self.normal_object_space:
+                d["NORMAL_MAP_OBJECT"] = True
+        return d
 
 
 @dataclass
@@ -189,7 +205,20 @@ class Renderer:
 
     # --- resources --------------------------------------------------------------
 
-    def _mesh(self, scene: Scene, index: int, obj: SceneObject) -> list[_GpuPart]:
+    def _mesh(
+        self, scene: Scene, index: int, obj: SceneObject, tangents: bool = False
+    ) -> list[_GpuPart]:
+        """The object's mesh parts on the GPU; ``tangents``: a copy with tangents
+        (from the file, else generated; see gloam.normalmap) for normal maps."""
+        if tangents:
+            base = self._mesh(scene, index, obj)
+            key = ("tangents", id(base[0]))
+            parts = self._meshes.get(key)
+            if parts is None:
+                from .normalmap import with_tangents
+
+                parts = self._meshes[key] = [self._upload(with_tangents(g.part)) for g in base]
+            return parts
         if obj.mesh in PRIMITIVES:
             params = {k: getattr(obj, k) for k in PRIMITIVES[obj.mesh]}
             key: tuple = ("primitive", obj.mesh, tuple(sorted(params.items())))
@@ -213,11 +242,14 @@ class Renderer:
             "in_normal": (ctx.buffer(part.normals.astype("f4").tobytes()), "3f"),
             "in_uv": (ctx.buffer(uvs.astype("f4").tobytes()), "2f"),
         }
+        if part.tangents is not None:
+            buffers["in_tangent"] = (ctx.buffer(part.tangents.astype("f4").tobytes()), "4f")
         ibo = ctx.buffer(part.indices.astype("u4").tobytes())
         return _GpuPart(part, buffers, ibo)
 
-    def _texture(self, key, image: np.ndarray | None = None, path=None):
-        """An sRGB, mipmapped texture from an image array or file (row 0 = top)."""
+    def _texture(self, key, image: np.ndarray | None = None, path=None, srgb: bool = True):
+        """A mipmapped texture from an image array or file (row 0 = top): sRGB for
+        colour, linear (``srgb=False``) for data such as normal maps."""
         tex = self._textures.get(key)
         if tex is not None:
             return tex
@@ -227,7 +259,8 @@ class Renderer:
             image = read_image_rgba8(path)
         rgba = np.ascontiguousarray(image[::-1])  # GL's t = 0 is the bottom row
         h, w = rgba.shape[:2]
-        tex = self.ctx.texture((w, h), 4, rgba.tobytes(), internal_format=GL_SRGB8_ALPHA8)
+        fmt = {"internal_format": GL_SRGB8_ALPHA8} if srgb else {}
+        tex = self.ctx.texture((w, h), 4, rgba.tobytes(), **fmt)
         tex.build_mipmaps()
         tex.anisotropy = min(8.0, self.ctx.max_anisotropy)
         tex.repeat_x = tex.repeat_y = True
@@ -267,7 +300,14 @@ class Renderer:
         for i, obj in enumerate(scene.objects):
             if not obj.visible:
                 continue
-            for gpu in self._mesh(scene, i, obj):
+            parts = self._mesh(scene, i, obj)
+            mat = obj.material
+            wants = mat.normal_map is not None or mat.height_map is not None
+            if mat.normal_space == "tangent" and (
+                wants or any(g.part.normal_texture is not None for g in parts)
+            ):
+                parts = self._mesh(scene, i, obj, tangents=True)
+            for gpu in parts:
                 out.append(self._draw(scene, i, obj, gpu, worlds[i]))
         return out
 
@@ -294,6 +334,12 @@ class Renderer:
         else:
             diffuse = part.diffuse_linear
         ambient = tuple(srgb_to_linear(mat.ambient)) if mat.ambient is not None else diffuse
+        normal_tex = self._normal_texture(scene, i, obj, part)
+        if normal_tex is not None and part.uvs is None:
+            key = "normal_map" if mat.normal_map is not None else "height_map"
+            raise SceneError(
+                f"{scene.source}: objects[{i}].material.{key}: mesh {obj.mesh!r} has no UVs"
+            )
         return Draw(
             obj,
             gpu,
@@ -302,7 +348,35 @@ class Renderer:
             tuple(map(float, ambient)),
             tuple(map(float, srgb_to_linear(mat.specular))),
             texture,
+            normal_tex,
+            mat.normal_space == "object",
+            1.0 if mat.normal_green == "+y" else -1.0,
+            float(mat.normal_scale),
         )
+
+    def _normal_texture(self, scene: Scene, i: int, obj: SceneObject, part: MeshPart):
+        """The material's normal map: its file, one derived from its height map, or
+        the mesh file's own (glTF normalTexture); a linear texture."""
+        mat = obj.material
+        if mat.normal_map is not None:
+            path = scene.resolve(mat.normal_map)
+            return self._texture(("normal", str(path)), path=path, srgb=False)
+        if mat.height_map is not None:
+            from .normalmap import encode_normals, height_to_normal, read_height
+
+            path = scene.resolve(mat.height_map)
+            key = ("height", str(path), float(mat.height_scale))
+            if key not in self._textures:
+                n = height_to_normal(read_height(path), mat.height_scale, wrap=True)
+                rgb = encode_normals(n)
+                rgba = np.concatenate([rgb, np.full(rgb.shape[:2] + (1,), 255, np.uint8)], 2)
+                return self._texture(key, image=rgba, srgb=False)
+            return self._textures[key]
+        if part.normal_texture is not None and mat.normal_space == "tangent":
+            img = part.normal_texture
+            rgba = np.concatenate([img, np.full(img.shape[:2] + (1,), 255, np.uint8)], 2)
+            return self._texture(("part-normal", id(part)), image=rgba, srgb=False)
+        return None
 
     # --- uniforms -------------------------------------------------------------------
 
@@ -440,9 +514,8 @@ class Renderer:
                     "NUM_LIGHTS": n_lights,
                     **shadow.defines,
                     **fog_defines,
+                    **d.defines(),
                 }
-                if d.texture is not None:
-                    defines["HAS_DIFFUSE_MAP"] = True
                 prog = self.programs.get("mesh.vert", "forward.frag", defines)
             self._frame_uniforms(prog, frame, seen)
             for name, value in shadow.uniforms_for(d.obj).items():
@@ -586,12 +659,19 @@ class Renderer:
         if d.texture is not None and "u_diffuse_map" in prog:
             d.texture.use(0)
             self._set(prog, "u_diffuse_map", 0)
-        # single-sided materials cull back faces; a mirrored transform flips winding
+        if d.normal_texture is not None and "u_normal_map" in prog:
+            d.normal_texture.use(NORMAL_MAP_UNIT)
+            self._set(prog, "u_normal_map", NORMAL_MAP_UNIT)
+            self._set(prog, "u_normal_scale", d.normal_scale)
+            self._set(prog, "u_normal_green", d.normal_green)
+            self._set(prog, "u_handedness", -1.0 if np.linalg.det(d.model[:3, :3]) < 0 else 1.0)
+        # single-sided materials cull back faces; a mirrored transform flips the
+        # winding, so the front face follows it (gl_FrontFacing stays right too)
+        self.ctx.front_face = "cw" if np.linalg.det(d.model[:3, :3]) < 0 else "ccw"
         if mat.double_sided:
             self.ctx.disable(self.ctx.CULL_FACE)
         else:
             self.ctx.enable(self.ctx.CULL_FACE)
-            self.ctx.front_face = "cw" if np.linalg.det(d.model[:3, :3]) < 0 else "ccw"
         d.gpu.vao(self.ctx, prog).render()
         self.stats["draws"] += 1
         self.ctx.front_face = "ccw"
@@ -630,8 +710,7 @@ class Renderer:
         }
         seen: set[int] = set()
         for d in self.draws(scene):
-            defines = {"HAS_DIFFUSE_MAP": True} if d.texture is not None else {}
-            prog = self.programs.get("mesh.vert", "aov.frag", defines)
+            prog = self.programs.get("mesh.vert", "aov.frag", d.defines())
             self._frame_uniforms(prog, frame, seen)
             self._draw_object(prog, d)
         bufs = [np.frombuffer(depth_tex.read(), "f4").reshape(h, w)[::-1]]

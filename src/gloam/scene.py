@@ -224,6 +224,26 @@ class Material(Model):
     specular: Color = (0.1, 0.1, 0.1)
     shininess: float = Field(32.0, gt=0.0, le=10000.0)
     double_sided: bool = Field(True, description="light back faces with the flipped normal")
+    normal_map: str | None = Field(None, description="normal map image (linear RGB)")
+    normal_scale: float = Field(
+        1.0, ge=0.0, le=100.0, description="tangent space: scales the map's x and y (glTF scale)"
+    )
+    normal_space: Literal["tangent", "object"] = "tangent"
+    normal_green: Literal["+y", "-y"] = Field(
+        "+y", description="+y: green up (OpenGL, glTF); -y: green down (DirectX)"
+    )
+    height_map: str | None = Field(None, description="height image: a normal map derived at load")
+    height_scale: float = Field(
+        4.0, gt=0.0, le=1000.0, description="height_map: bump height in texels for h = 1"
+    )
+
+    @model_validator(mode="after")
+    def _check(self) -> Material:
+        if self.normal_map is not None and self.height_map is not None:
+            raise ValueError("give normal_map or height_map, not both")
+        if self.height_map is not None and self.normal_space == "object":
+            raise ValueError("a height_map gives a tangent-space normal map, not an object one")
+        return self
 
 
 class SceneObject(Model):

@@ -2,7 +2,7 @@
 // Reads: v_normal, v_uv, v_world; u_diffuse, u_specular, u_ambient_reflectance,
 //        u_shininess, u_double_sided; u_diffuse_map when HAS_DIFFUSE_MAP.
 // Writes: a Surface (linear albedo, specular colour, unit shading normal).
-// Normal mapping (its own chunk) will replace the shading normal here.
+// With HAS_NORMAL_MAP the shading normal comes from normal_map.glsl.
 uniform vec3 u_diffuse;              // linear
 uniform vec3 u_specular;             // linear
 uniform vec3 u_ambient_reflectance;  // linear
@@ -10,6 +10,9 @@ uniform float u_shininess;
 uniform bool u_double_sided;
 #ifdef HAS_DIFFUSE_MAP
 uniform sampler2D u_diffuse_map;     // sRGB texture: sampled as linear
+#endif
+#ifdef HAS_NORMAL_MAP
+#include "normal_map.glsl"
 #endif
 
 struct Surface {
@@ -33,7 +36,13 @@ Surface material_surface(vec3 geometric_normal) {
     s.ambient = ka;
     s.specular = u_specular;
     s.shininess = u_shininess;
+#ifdef HAS_NORMAL_MAP
+    vec3 n = normal_from_map(normalize(geometric_normal));
+#else
     vec3 n = normalize(geometric_normal);
+#endif
+    // a back face seen on a double-sided material: the surface turned over (a
+    // mapped bump becomes a dent, as on the back of an embossed sheet)
     if (u_double_sided && !gl_FrontFacing) n = -n;
     s.normal = n;
     return s;
