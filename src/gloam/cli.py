@@ -165,8 +165,11 @@ def demo_scene():
     """The built-in demo scene shipped in the package."""
     from .scene_file import scene_from_dict, tomllib
 
-    text = resources.files("gloam").joinpath("data", "demo.toml").read_text(encoding="utf-8")
-    return scene_from_dict(tomllib.loads(text), source="<built-in demo>")
+    from pathlib import Path
+
+    data = resources.files("gloam").joinpath("data")
+    text = data.joinpath("demo.toml").read_text(encoding="utf-8")
+    return scene_from_dict(tomllib.loads(text), source="<built-in demo>", base_dir=Path(str(data)))
 
 
 def _render_to(scene, args, aovs, out) -> None:

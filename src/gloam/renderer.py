@@ -262,7 +262,6 @@ class Renderer:
         fmt = {"internal_format": GL_SRGB8_ALPHA8} if srgb else {}
         tex = self.ctx.texture((w, h), 4, rgba.tobytes(), **fmt)
         tex.build_mipmaps()
-        tex.anisotropy = min(8.0, self.ctx.max_anisotropy)
         tex.repeat_x = tex.repeat_y = True
         self._textures[key] = tex
         return tex
@@ -335,6 +334,10 @@ class Renderer:
             diffuse = part.diffuse_linear
         ambient = tuple(srgb_to_linear(mat.ambient)) if mat.ambient is not None else diffuse
         normal_tex = self._normal_texture(scene, i, obj, part)
+        aniso = min(float(scene.render.anisotropy), float(self.ctx.max_anisotropy))
+        for tex in (texture, normal_tex):
+            if tex is not None and tex.anisotropy != aniso:
+                tex.anisotropy = aniso
         if normal_tex is not None and part.uvs is None:
             key = "normal_map" if mat.normal_map is not None else "height_map"
             raise SceneError(

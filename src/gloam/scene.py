@@ -53,6 +53,9 @@ class RenderSettings(Model):
         4, ge=1, le=64, description="MSAA samples; 1 = one sample per pixel centre"
     )
     background: Color = Field((0.05, 0.05, 0.07), description="sRGB clear colour")
+    anisotropy: float = Field(
+        8.0, ge=1.0, le=16.0, description="texture anisotropic filtering (1 = trilinear only)"
+    )
 
 
 class Camera(Model):
