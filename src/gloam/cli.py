@@ -163,9 +163,9 @@ def apply_fog_override(scene, mode: str | None):
 
 def demo_scene():
     """The built-in demo scene shipped in the package."""
-    from .scene_file import scene_from_dict, tomllib
-
     from pathlib import Path
+
+    from .scene_file import scene_from_dict, tomllib
 
     data = resources.files("gloam").joinpath("data")
     text = data.joinpath("demo.toml").read_text(encoding="utf-8")
