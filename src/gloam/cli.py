@@ -105,12 +105,58 @@ def build_parser() -> argparse.ArgumentParser:
     )
     fh.add_argument("--wrap", action="store_true", help="the height map tiles: wrap at the edges")
     fh.add_argument("--method", choices=("sobel", "central"), default="sobel")
-    fh.add_argument("--green", choices=("+y", "-y"), default="+y",
-                    help="+y: OpenGL / glTF (default); -y: DirectX")  # fmt: skip
+    fh.add_argument(
+        "--green",
+        choices=("+y", "-y"),
+        default="+y",
+        help="+y: OpenGL / glTF (default); -y: DirectX",
+    )
     fh.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
+
+    env = sub.add_parser("envmap", help="environment-map tools: convert, capture")
+    env_sub = env.add_subparsers(dest="tool", metavar="TOOL")
+    env_sub.required = True
+    targets = ("cube", "cross", "vcross", "equirect", "sphere")
+    cv = env_sub.add_parser("convert", help="convert an environment map to another layout")
+    cv.add_argument("input", help="an image (cross, equirect, sphere) or a folder of six faces")
+    cv.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        help="output image (.png, .jpg, .hdr); cube: OUT_px.png ... OUT_nz.png",
+    )
+    cv.add_argument("--to", choices=targets, required=True)
+    cv.add_argument(
+        "--from",
+        dest="layout",
+        default="auto",
+        choices=("auto", "faces", "hcross", "vcross", "equirect", "sphere"),
+        help="the input's layout (default: from the folder or the aspect ratio)",
+    )
+    cv.add_argument(
+        "--size",
+        type=_positive,
+        help="cube-face size of the output (default: keeps the input's resolution)",
+    )
+    cv.add_argument("-q", "--quiet", action="store_true")
+    cap = env_sub.add_parser("capture", help="capture a scene's environment at a point")
+    cap.add_argument("scene", help="scene file (TOML)")
+    cap.add_argument("--at", required=True, type=_point, help="X,Y,Z: where to capture")
+    cap.add_argument("-o", "--output", required=True, help="output image (.png, .jpg, .hdr)")
+    cap.add_argument("--to", choices=targets, default="cross")
+    cap.add_argument("--size", type=_positive, default=256, help="cube-face size (default 256)")
+    cap.add_argument("-q", "--quiet", action="store_true")
 
     sub.add_parser("info", help="print the OpenGL renderer, version and limits")
     return p
+
+
+def _point(text: str) -> tuple[float, float, float]:
+    try:
+        x, y, z = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y,Z (three numbers), got {text!r}") from None
+    return (x, y, z)
 
 
 def _technique_list(text: str) -> list[str]:
@@ -256,6 +302,31 @@ def cmd_normalmap(args) -> int:
     return 0
 
 
+def cmd_envmap(args) -> int:
+    from .envmap.convert import check_output, convert, write_env
+    from .envmap.io import load_env
+    from .renderer import Renderer
+
+    out = check_output(args.output, args.to)
+    t0 = time.perf_counter()
+    with Renderer() as r:
+        if args.tool == "convert":
+            env = load_env(args.input, args.layout, where=args.input)
+        else:
+            from .scene_file import load_scene
+
+            env = r.env.capture(load_scene(args.scene), args.at, args.size)
+        result = convert(r, env, args.to, args.size)
+    paths = write_env(result, out, args.to)
+    if not args.quiet:
+        ms = (time.perf_counter() - t0) * 1000
+        names = (
+            ", ".join(str(p) for p in paths) if len(paths) < 3 else f"{paths[0]} ... {paths[-1]}"
+        )
+        print(f"wrote {names} ({args.to}, {ms:.0f} ms)")
+    return 0
+
+
 def cmd_info(args) -> int:
     from .context import create_context, gl_info
 
@@ -278,6 +349,7 @@ def main(argv: list[str] | None = None) -> int:
         "demo": cmd_demo,
         "compare": cmd_compare,
         "normalmap": cmd_normalmap,
+        "envmap": cmd_envmap,
         "info": cmd_info,
     }[args.command]
     try:

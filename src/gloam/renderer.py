@@ -23,6 +23,7 @@ import numpy as np
 from . import camera as cam
 from .colors import srgb_to_linear
 from .context import create_context, gl_info
+from .envmap.gpu import ENV_UNIT, EnvTextures
 from .errors import GloamError, SceneError
 from .fog import FogPasses
 from .meshes import MeshPart, load_mesh_file, primitive
@@ -37,7 +38,12 @@ GL_FRAMEBUFFER_SRGB = 0x8DB9
 FLAT_SKY = ("linear", "exp", "exp2")
 #: texture units of the fog passes (0: diffuse map, 1-8: shadow buffers, 9: screen visibility)
 FOG_UNITS = {"volume": 11, "dist": 12}
-NORMAL_MAP_UNIT = 13  # the fog table: FogPasses.TABLE_UNIT (10)
+NORMAL_MAP_UNIT = 13
+KIND_INDEX = {
+    "cube": 0,
+    "sphere": 1,
+    "equirect": 2,
+}  # ENV_KIND (envmap.glsl); unit 14  # the fog table: FogPasses.TABLE_UNIT (10)
 GL_SRGB8_ALPHA8 = 0x8C43
 AOV_NAMES = ("depth", "normal", "albedo", "position", "visibility")
 SHADINGS = ("blinn-phong", "bare")
@@ -154,6 +160,7 @@ class Renderer:
         self.screen_visibility = ScreenVisibility(self)
         self.fog = FogPasses(self)
         self._empty_vaos: dict[int, object] = {}
+        self.env = EnvTextures(self)
         self._closed = False
 
     # --- lifetime ---------------------------------------------------------------
@@ -173,6 +180,7 @@ class Renderer:
         self.shadow_maps.release()
         self.screen_visibility.release()
         self.fog.release()
+        self.env.release()
         for vao in self._empty_vaos.values():
             vao.release()
         self._empty_vaos.clear()
@@ -478,6 +486,7 @@ class Renderer:
         ctx = self.ctx
         view = cam.view_matrix(camera)
         proj = cam.projection_matrix(camera, w / h)
+        envs = self._env_state(scene, draws, view) if shading != "bare" else {}
         shadow = self._shadow_state(scene, draws, camera, w, h, view, proj)
         lights, n_lights = self._light_uniforms(scene)
         frame = {
@@ -491,10 +500,10 @@ class Renderer:
         }
         fog = scene.fog if shading != "bare" else None
         fog_defines: dict[str, object] = {}
+        frame.update(self._view_ray_uniforms(camera, view, proj))
         if fog is not None:
             fog_defines, fog_uniforms = self.fog.state(scene)
             frame.update(fog_uniforms)
-            frame.update(self._view_ray_uniforms(camera, view, proj))
             if fog.mode == "volumetric":
                 frame.update(self._volumetric(scene, draws, camera, w, h, frame, shadow, n_lights))
         target = self._target(w, h, s)
@@ -505,8 +514,10 @@ class Renderer:
         ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
         bg = srgb_to_linear(scene.render.background)
         sky_fogged = fog is not None and fog.background
-        clear = srgb_to_linear(fog.color) if sky_fogged and fog.mode in FLAT_SKY else bg
+        flat_fog_sky = sky_fogged and fog.mode in FLAT_SKY
+        clear = srgb_to_linear(fog.color) if flat_fog_sky else bg
         target.fbo.clear(float(clear[0]), float(clear[1]), float(clear[2]), 1.0, depth=1.0)
+        skybox = envs.get("sky") if not flat_fog_sky else None
 
         seen: set[int] = set()
         for d in draws:
@@ -519,15 +530,20 @@ class Renderer:
                     **fog_defines,
                     **d.defines(),
                 }
+                env = envs.get(id(d))
+                if env is not None:
+                    defines.update(env[0])
                 prog = self.programs.get("mesh.vert", "forward.frag", defines)
             self._frame_uniforms(prog, frame, seen)
+            if shading != "bare" and envs.get(id(d)) is not None:
+                self._bind_env(prog, *envs[id(d)][1:])
             for name, value in shadow.uniforms_for(d.obj).items():
                 self._set(prog, name, value)
             if fog is not None:
                 self._set(prog, "u_fog_enabled", bool(d.obj.fog))
             self._draw_object(prog, d)
-        if sky_fogged and fog.mode not in FLAT_SKY:
-            self._background(fog_defines, frame, bg, w, h)
+        if skybox is not None or (sky_fogged and not flat_fog_sky):
+            self._background(fog_defines if sky_fogged else {}, frame, bg, w, h, skybox)
         if target.resolve is not target.fbo:
             ctx.copy_framebuffer(target.resolve, target.fbo)
         data = target.resolve.read(components=3, alignment=1)
@@ -551,14 +567,18 @@ class Renderer:
             vao = self._empty_vaos[prog.glo] = self.ctx.vertex_array(prog, [])
         vao.render(vertices=3)
 
-    def _background(self, fog_defines, frame, bg, w, h) -> None:
-        """The sky through height or volumetric fog: drawn after the geometry at the
-        far plane with a <= depth test, so only pixels no surface covers shade it."""
-        prog = self.programs.get(
-            "fullscreen.vert", "background.frag", {**fog_defines, "VIEW_RAY": True}
-        )
+    def _background(self, fog_defines, frame, bg, w, h, skybox=None) -> None:
+        """The sky (the environment map as a skybox, or the background colour) seen
+        through the fog: drawn after the geometry at the far plane with a <= depth
+        test, so only pixels no surface covers shade it."""
+        defines = {**fog_defines, "VIEW_RAY": True}
+        if skybox is not None:
+            defines.update(skybox[0], USE_ENVMAP=True)
+        prog = self.programs.get("fullscreen.vert", "background.frag", defines)
         for name, value in frame.items():
             self._set(prog, name, value)
+        if skybox is not None:
+            self._bind_env(prog, *skybox[1:])
         self._set(prog, "u_fog_enabled", True)
         self._set(prog, "u_background", tuple(map(float, bg)))
         self._set(prog, "u_viewport", (float(w), float(h)))
@@ -569,6 +589,61 @@ class Renderer:
         self._fullscreen(prog)
         ctx.depth_mask = True
         ctx.depth_func = "<"
+
+    # --- environment mapping ------------------------------------------------------------
+
+    def _env_state(self, scene, draws, view) -> dict:
+        """Per reflective draw (by id) and for the sky: (defines, GpuEnv, uniforms).
+        Dynamic objects are re-captured here, before anything else of the frame."""
+        out: dict = {}
+        genv = self.env.scene_env(scene)
+        if genv is not None:
+            u = self.env.uniforms(scene, view, genv)
+            entry = ({"ENV_KIND": KIND_INDEX[genv.kind]}, genv, u)
+            if scene.environment.background:
+                out["sky"] = entry
+        index = {id(o): i for i, o in enumerate(scene.objects)}
+        for d in draws:
+            m = d.obj.material
+            if m.reflect <= 0 and m.refract <= 0:
+                continue
+            if m.env == "dynamic":
+                i = index[id(d.obj)]
+                key = (i, id(d.gpu))
+                lo, hi = d.gpu.part.bounds()
+                centre = d.model[:3, :3] @ ((lo + hi) / 2) + d.model[:3, 3]
+                size = scene.environment.dynamic_size if scene.environment else 256
+                g = self.env.dynamic(key, scene, centre, size, exclude=i)
+                u = {
+                    "u_env_rotation": np.eye(3),
+                    "u_env_view": np.ascontiguousarray(view[:3, :3]),
+                    "u_env_intensity": 1.0,
+                    "u_env_max_lod": g.max_lod,
+                }
+                base = ({"ENV_KIND": 0}, g, u)
+            else:
+                base = ({"ENV_KIND": KIND_INDEX[genv.kind]}, genv, u)
+            flags = (1 if m.fresnel else 0) | (
+                {"mix": 0, "multiply": 1, "add": 2}[m.env_blend] << 1
+            )
+            mat_u = {
+                **base[2],
+                "u_env_material": (
+                    float(m.reflect),
+                    float(m.refract),
+                    float(m.ior),
+                    float(m.roughness),
+                ),
+                "u_env_flags": flags,
+            }
+            out[id(d)] = ({**base[0], "ENV_MATERIAL": True}, base[1], mat_u)
+        return out
+
+    def _bind_env(self, prog, genv, uniforms) -> None:
+        genv.use(ENV_UNIT)
+        self._set(prog, "u_env_cube" if genv.kind == "cube" else "u_env_2d", ENV_UNIT)
+        for name, value in uniforms.items():
+            self._set(prog, name, value)
 
     def _volumetric(self, scene, draws, camera, w, h, frame, shadow, n_lights) -> dict:
         """Volumetric fog: march length per low-resolution pixel, then the march
@@ -594,16 +669,22 @@ class Renderer:
         ctx.viewport = (0, 0, lw, lh)
         ctx.enable_only(0)
         defines = {k: v for k, v in shadow.defines.items() if k != "USE_SCREEN_VISIBILITY"}
-        prog = self.programs.get("fullscreen.vert", "volumetric.frag",
-                                 {"NUM_LIGHTS": n_lights, "VIEW_RAY": True, **defines})  # fmt: skip
+        prog = self.programs.get(
+            "fullscreen.vert",
+            "volumetric.frag",
+            {"NUM_LIGHTS": n_lights, "VIEW_RAY": True, **defines},
+        )
         for name, value in frame.items():
             self._set(prog, name, value)
         dist_tex.filter = (ctx.NEAREST, ctx.NEAREST)
         dist_tex.repeat_x = dist_tex.repeat_y = False
         dist_tex.use(FOG_UNITS["dist"])
         self._set(prog, "u_vol_dist", FOG_UNITS["dist"])
-        self._set(prog, "u_vol_params", (float(fog.density), float(fog.albedo),
-                                         float(fog.anisotropy), float(fog.steps)))  # fmt: skip
+        self._set(
+            prog,
+            "u_vol_params",
+            (float(fog.density), float(fog.albedo), float(fog.anisotropy), float(fog.steps)),
+        )
         rng = np.random.default_rng(fog.seed)
         self._set(prog, "u_vol_seed", tuple(map(float, rng.uniform(0, 1024, 2))))
         self._fullscreen(prog)

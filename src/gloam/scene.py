@@ -239,6 +239,17 @@ class Material(Model):
     height_scale: float = Field(
         4.0, gt=0.0, le=1000.0, description="height_map: bump height in texels for h = 1"
     )
+    reflect: float = Field(0.0, ge=0.0, le=1.0, description="mirror reflection of the environment")
+    refract: float = Field(0.0, ge=0.0, le=1.0, description="refraction of the environment")
+    ior: float = Field(1.5, ge=1.0, le=5.0, description="index of refraction (refract, fresnel)")
+    fresnel: bool = Field(False, description="Schlick Fresnel: reflection grows at grazing angles")
+    roughness: float = Field(0.0, ge=0.0, le=1.0, description="glossy reflection by mip level")
+    env: Literal["scene", "dynamic"] = Field(
+        "scene", description="scene: the [environment] map; dynamic: captured every frame"
+    )
+    env_blend: Literal["mix", "multiply", "add"] = Field(
+        "mix", description="how reflection/refraction combine with the Blinn-Phong colour"
+    )
 
     @model_validator(mode="after")
     def _check(self) -> Material:
@@ -333,9 +344,23 @@ class Fog(Model):
         return self
 
 
+class Environment(Model):
+    """The environment map (``[environment]``): reflections, refraction, skybox."""
+
+    map: str | dict[str, str] = Field(
+        description="an image, a folder of six faces, or a table of six face files"
+    )
+    layout: Literal["auto", "faces", "hcross", "vcross", "equirect", "sphere"] = "auto"
+    rotation: float = Field(0.0, description="degrees about +Y (the map turns with it)")
+    intensity: float = Field(1.0, ge=0.0, description="multiplies the map's (linear) values")
+    background: bool = Field(True, description="draw the map as the skybox")
+    dynamic_size: int = Field(256, ge=8, le=4096, description="face size of dynamic captures")
+
+
 class Scene(Model):
     render: RenderSettings = Field(default_factory=RenderSettings)
     camera: Camera = Field(default_factory=Camera)
+    environment: Environment | None = Field(None, description="environment map; none by default")
     fog: Fog | None = Field(None, description="fog; none by default")
     lights: list[Light] = Field(default_factory=list)
     objects: list[SceneObject] = Field(default_factory=list)
@@ -346,6 +371,14 @@ class Scene(Model):
 
     @model_validator(mode="after")
     def _check(self) -> Scene:
+        for i, o in enumerate(self.objects):
+            m = o.material
+            if (m.reflect > 0 or m.refract > 0) and m.env == "scene" and self.environment is None:
+                key = "reflect" if m.reflect > 0 else "refract"
+                raise ValueError(
+                    f"objects[{i}].material.{key}: the scene has no [environment] to "
+                    'reflect (add one, or set env = "dynamic")'
+                )
         lit = [light for light in self.lights if light.type != "ambient"]
         if len(lit) > MAX_LIGHTS:
             raise ValueError(f"at most {MAX_LIGHTS} non-ambient lights, got {len(lit)}")

@@ -19,6 +19,9 @@ uniform int u_visibility_light;   // the visibility AOV: which light (lights.gls
 
 #include "material.glsl"
 #include "blinn_phong.glsl"
+#ifdef ENV_MATERIAL
+#include "envmap.glsl"
+#endif
 #ifdef USE_FOG
 #include "fog.glsl"
 #endif
@@ -31,7 +34,9 @@ void main() {
 #endif
     vec3 V = u_ortho ? -u_view_dir : normalize(u_eye - v_world);
     vec3 color = shade_blinn_phong(s, v_world, V);
-    // [environment mapping chunk]
+#ifdef ENV_MATERIAL
+    color = apply_envmap(color, s.albedo, s.normal, V);   // reflection / refraction
+#endif
 #ifdef USE_FOG
     color = apply_fog(color, v_world, v_view_depth);   // c = f c_surface + (1 - f) c_fog
 #endif

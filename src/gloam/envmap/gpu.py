@@ -1,0 +1,194 @@
+"""Environment maps on the GPU: textures, the sampler probe, capture.
+
+Owned by the renderer (``Renderer.env``); released with it. Cube maps are
+``GL_TEXTURE_CUBE_MAP`` with seamless filtering and mipmaps; sphere and
+equirectangular maps are 2-D textures (equirect repeats in u). All are
+float16, linear.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+from ..colors import srgb_to_linear
+from .io import EnvImage, load_env
+from .mapping import FACES
+
+KINDS = {"cube": 0, "sphere": 1, "equirect": 2}
+ENV_UNIT = 14
+GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
+#: capture cameras per face (forward, up); the rendered image flipped vertically
+#: is then the OpenGL face (row 0 = t = 0), see gloam.envmap.mapping
+CAPTURE_VIEWS = {
+    "+x": ((1, 0, 0), (0, -1, 0)),
+    "-x": ((-1, 0, 0), (0, -1, 0)),
+    "+y": ((0, 1, 0), (0, 0, 1)),
+    "-y": ((0, -1, 0), (0, 0, -1)),
+    "+z": ((0, 0, 1), (0, -1, 0)),
+    "-z": ((0, 0, -1), (0, -1, 0)),
+}
+
+
+def rotation_y(degrees: float) -> np.ndarray:
+    a = math.radians(degrees)
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+class GpuEnv:
+    """One uploaded environment map."""
+
+    def __init__(self, ctx, env: EnvImage) -> None:
+        self.kind = env.kind
+        self.hdr = env.hdr
+        data = np.ascontiguousarray(env.data, dtype=np.float32)
+        if env.kind == "cube":
+            n = data.shape[1]
+            self.texture = ctx.texture_cube((n, n), 3, data.astype("f2").tobytes(), dtype="f2")
+            self.size = n
+        else:
+            h, w = data.shape[:2]
+            rows = np.ascontiguousarray(data[::-1])  # t = 0 is the bottom row
+            self.texture = ctx.texture((w, h), 3, rows.astype("f2").tobytes(), dtype="f2")
+            self.texture.repeat_x = env.kind == "equirect"
+            self.texture.repeat_y = False
+            self.size = max(w, h)
+        self.texture.build_mipmaps()
+        self.texture.filter = (ctx.LINEAR_MIPMAP_LINEAR, ctx.LINEAR)
+        self.max_lod = float(math.floor(math.log2(self.size)))
+
+    def use(self, unit: int = ENV_UNIT) -> None:
+        self.texture.use(unit)
+
+    def release(self) -> None:
+        self.texture.release()
+
+
+class EnvTextures:
+    def __init__(self, renderer) -> None:
+        self.r = renderer
+        self._scene_env: tuple[str, GpuEnv] | None = None
+        self._dynamic: dict[object, GpuEnv] = {}
+        self._probe_targets: dict[tuple[int, int], list] = {}
+        renderer.ctx.enable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)
+
+    def release(self) -> None:
+        if self._scene_env is not None:
+            self._scene_env[1].release()
+            self._scene_env = None
+        for g in self._dynamic.values():
+            g.release()
+        self._dynamic.clear()
+        for res in self._probe_targets.values():
+            for x in res:
+                x.release()
+        self._probe_targets.clear()
+
+    # --- the scene's map -------------------------------------------------------------
+
+    def scene_env(self, scene) -> GpuEnv | None:
+        env = scene.environment
+        if env is None:
+            return None
+        key = json.dumps([env.map, env.layout, str(scene.base_dir)], sort_keys=True)
+        if self._scene_env is None or self._scene_env[0] != key:
+            if self._scene_env is not None:
+                self._scene_env[1].release()
+            img = load_env(env.map, env.layout, scene.base_dir, f"{scene.source}: environment.map")
+            self._scene_env = (key, GpuEnv(self.r.ctx, img))
+        return self._scene_env[1]
+
+    def uniforms(self, scene, view: np.ndarray, genv: GpuEnv, rotation: float | None = None):
+        env = scene.environment
+        rot = env.rotation if rotation is None and env is not None else (rotation or 0.0)
+        return {
+            "u_env_rotation": rotation_y(-rot),
+            "u_env_view": np.ascontiguousarray(view[:3, :3]),
+            "u_env_intensity": float(env.intensity) if env is not None else 1.0,
+            "u_env_max_lod": genv.max_lod,
+        }
+
+    # --- sampling at given directions (conversions, tests) -----------------------------
+
+    def probe(self, genv: GpuEnv, directions: np.ndarray, lod: float = 0.0) -> np.ndarray:
+        """(H, W, 3) float32: the GLSL sampler at each direction of ``directions``
+        (H, W, 3; map space; zero or NaN rows give black). Rows as given."""
+        ctx = self.r.ctx
+        self.r._activate()
+        h, w = directions.shape[:2]
+        key = (w, h)
+        if key not in self._probe_targets:
+            out = ctx.texture((w, h), 4, dtype="f4")
+            dirs = ctx.texture((w, h), 3, dtype="f4")
+            dirs.filter = (ctx.NEAREST, ctx.NEAREST)
+            self._probe_targets[key] = [ctx.framebuffer([out]), out, dirs]
+        fbo, out, dirs = self._probe_targets[key]
+        d = np.nan_to_num(np.asarray(directions, dtype=np.float32), nan=0.0)
+        dirs.write(np.ascontiguousarray(d).tobytes())  # row i -> texel row i (no flip)
+        prog = self.r.programs.get(
+            "fullscreen.vert", "env_probe.frag", {"ENV_KIND": KINDS[genv.kind]}
+        )
+        fbo.use()
+        ctx.viewport = (0, 0, w, h)
+        ctx.enable_only(0)
+        genv.use(ENV_UNIT)
+        dirs.use(ENV_UNIT + 1)
+        s = self.r.set_uniform
+        s(prog, "u_env_cube" if genv.kind == "cube" else "u_env_2d", ENV_UNIT)
+        s(prog, "u_directions", ENV_UNIT + 1)
+        s(prog, "u_env_rotation", np.eye(3))
+        s(prog, "u_env_view", np.eye(3))
+        s(prog, "u_env_intensity", 1.0)
+        s(prog, "u_env_max_lod", genv.max_lod)
+        s(prog, "u_lod", float(lod))
+        self.r._fullscreen(prog)
+        return np.frombuffer(out.read(), "f4").reshape(h, w, 4)[..., :3].copy()
+
+    # --- capture ------------------------------------------------------------------------
+
+    def capture(self, scene, at, size: int, exclude: int | None = None) -> EnvImage:
+        """The lecture's capture: the scene's six 90-degree views from ``at`` (every
+        technique the scene uses), as a linear cube. ``exclude``: an object index
+        left out (a reflective object capturing its own surroundings)."""
+        from ..scene import Camera
+
+        s = scene.model_copy(deep=True)
+        if exclude is not None:
+            s.objects[exclude].visible = False
+        for o in s.objects:  # no captures inside captures: dynamic mirrors show matte
+            if o.material.env == "dynamic":
+                o.material.reflect = o.material.refract = 0.0
+        at = np.asarray(at, dtype=np.float64)
+        near = min(scene.camera.near, 0.05)
+        faces = []
+        for f in FACES:
+            fwd, up = CAPTURE_VIEWS[f]
+            cam = Camera(
+                position=tuple(at),
+                target=tuple(at + np.asarray(fwd, float)),
+                up=up,
+                fov=90.0,
+                near=near,
+                far=scene.camera.far,
+            )
+            img = self.r.render(s, cam, width=size, height=size)
+            faces.append(srgb_to_linear(img[::-1] / 255.0).astype(np.float32))
+        self.r.stats["env_captures"] += 1
+        return EnvImage("cube", np.stack(faces), False, "capture")
+
+    def dynamic(self, key, scene, at, size: int, exclude: int) -> GpuEnv:
+        """A re-captured cube for a dynamic reflective object, its texture reused."""
+        cube = self.capture(scene, at, size, exclude)
+        g = self._dynamic.get(key)
+        if g is None or g.size != size:
+            if g is not None:
+                g.release()
+            g = self._dynamic[key] = GpuEnv(self.r.ctx, cube)
+        else:
+            for k in range(6):
+                g.texture.write(k, cube.data[k].astype("f2").tobytes())
+            g.texture.build_mipmaps()
+        return g
