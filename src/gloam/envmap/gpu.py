@@ -44,7 +44,8 @@ class GpuEnv:
     def __init__(self, ctx, env: EnvImage) -> None:
         self.kind = env.kind
         self.hdr = env.hdr
-        data = np.ascontiguousarray(env.data, dtype=np.float32)
+        # float16 textures: values past 65504 (the sun in an HDR) are clipped there
+        data = np.ascontiguousarray(np.minimum(env.data, 65504.0), dtype=np.float32)
         if env.kind == "cube":
             n = data.shape[1]
             self.texture = ctx.texture_cube((n, n), 3, data.astype("f2").tobytes(), dtype="f2")
@@ -189,6 +190,6 @@ class EnvTextures:
             g = self._dynamic[key] = GpuEnv(self.r.ctx, cube)
         else:
             for k in range(6):
-                g.texture.write(k, cube.data[k].astype("f2").tobytes())
+                g.texture.write(k, np.minimum(cube.data[k], 65504.0).astype("f2").tobytes())
             g.texture.build_mipmaps()
         return g

@@ -21,6 +21,9 @@ from ..errors import GloamError
 from ..transforms import look_at, orthographic, perspective
 
 MAX_SHADOW_MAPS = 4
+#: buffers kept per light: a frame and its environment captures (which leave the
+#: reflective object out, so see other casters) each keep theirs
+MAPS_PER_LIGHT = 2
 FILTERS = {"hard": 0, "pcf": 1, "pcss": 2}
 
 
@@ -222,11 +225,13 @@ class ShadowMaps:
 
     def __init__(self, renderer) -> None:
         self.r = renderer
-        self.maps: dict[int, ShadowMap] = {}  # light index -> map
+        #: light index -> {cache key: map}, the most recently used last
+        self.maps: dict[int, dict[str, ShadowMap]] = {}
 
     def release(self) -> None:
-        for m in self.maps.values():
-            m.release()
+        for cached in self.maps.values():
+            for m in cached.values():
+                m.release()
         self.maps.clear()
 
     def update(self, scene, draws, signature: str | None = None) -> list[tuple[int, ShadowMap]]:
@@ -260,18 +265,19 @@ class ShadowMaps:
                     f"GL's maximum texture size {limit}"
                 )
             key = light.model_dump_json() + signature
-            m = self.maps.get(i)
-            if m is None or m.key != key:
-                if m is not None:
-                    m.release()
+            cached = self.maps.setdefault(i, {})
+            m = cached.pop(key, None)
+            if m is None:
                 if not caster_bounds:
-                    m = None
-                    self.maps.pop(i, None)
                     continue
-                m = self.maps[i] = self._render(light, key, casters, caster_bounds, receivers)
+                m = self._render(light, key, casters, caster_bounds, receivers)
+            cached[key] = m  # most recent last
+            while len(cached) > MAPS_PER_LIGHT:  # the least recently used goes
+                cached.pop(next(iter(cached))).release()
             out.append((i, m))
         for i in [k for k in self.maps if k not in dict(lights)]:
-            self.maps.pop(i).release()
+            for m in self.maps.pop(i).values():
+                m.release()
         return out
 
     def _render(self, light, key, casters, caster_bounds, receivers) -> ShadowMap:
