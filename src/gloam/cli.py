@@ -61,6 +61,25 @@ def build_parser() -> argparse.ArgumentParser:
     _frame_options(d)
     d.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
 
+    a = sub.add_parser("animate", help="render a scene's animation to a video or PNG frames")
+    a.add_argument("scene", help="scene file (TOML) with an optional [animation] table")
+    a.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        help="OUT.mp4, OUT.gif, or a folder DIR/ of PNG frames (resumable)",
+    )
+    a.add_argument("--frames", type=_positive, help="frame count (default: the scene's, or 48)")
+    a.add_argument("--fps", type=float, help="frames per second (default: the scene's, or 24)")
+    a.add_argument(
+        "--orbit",
+        type=float,
+        metavar="DEGREES",
+        help="circle the camera about its target by DEGREES over the animation",
+    )
+    _frame_options(a)
+    a.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
     c = sub.add_parser(
         "compare",
         help="render one light's shadow with each technique and measure it against ray tracing",
@@ -252,6 +271,40 @@ def cmd_demo(args) -> int:
     return 0
 
 
+def cmd_animate(args) -> int:
+    from .animation import animate, check_output
+    from .progress import Progress
+    from .renderer import Renderer
+    from .scene_file import load_scene
+
+    check_output(args.output)
+    if args.fps is not None and not 0 < args.fps <= 240:
+        raise GloamError(f"--fps: expected a value in (0, 240], got {args.fps}")
+    scene = apply_fog_override(load_scene(args.scene), args.fog)
+    n = args.frames or (scene.animation.frames if scene.animation else 48)
+    with Renderer() as r, Progress(n, "animate", args.quiet) as bar:
+        result = animate(
+            r,
+            scene,
+            args.output,
+            args.frames,
+            args.fps,
+            args.orbit,
+            args.width,
+            args.height,
+            args.samples,
+            bar,
+        )
+        passes = r.stats["shadow_passes"]
+    if not args.quiet:
+        fps = result["rendered"] / max(result["seconds"], 1e-9)
+        print(
+            f"wrote {result['path']} ({result['frames']} frames, {result['rendered']} rendered, "
+            f"{fps:.1f} frames/s, {passes} shadow-buffer renders)"
+        )
+    return 0
+
+
 def cmd_compare(args) -> int:
     import json
 
@@ -263,15 +316,19 @@ def cmd_compare(args) -> int:
     out = check_output_path(args.output)
     scene = load_scene(args.scene)
 
-    def progress(msg: str) -> None:
-        if not args.quiet:
-            print(f"gloam compare: {msg}", file=sys.stderr, flush=True)
+    from .progress import Progress
 
-    with Renderer() as r:
+    techniques = args.techniques or TECHNIQUES
+    bar = Progress(len(techniques) + 1, "compare", args.quiet, unit="step")
+
+    def progress(msg: str) -> None:
+        bar.update(1, msg)
+
+    with Renderer() as r, bar:
         result = compare(
             r,
             scene,
-            args.techniques or TECHNIQUES,
+            techniques,
             light_index=args.light,
             width=args.width,
             height=args.height,
@@ -348,6 +405,7 @@ def main(argv: list[str] | None = None) -> int:
         "render": cmd_render,
         "demo": cmd_demo,
         "compare": cmd_compare,
+        "animate": cmd_animate,
         "normalmap": cmd_normalmap,
         "envmap": cmd_envmap,
         "info": cmd_info,

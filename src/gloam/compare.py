@@ -181,7 +181,7 @@ def compare(
     w = int(width or scene.render.width)
     h = int(height or scene.render.height)
     kw = {"width": w, "height": h}
-    say(f"reference: ray tracing light {i} ({reference_samples} samples/pixel)")
+    say(f"reference: light {i}, {reference_samples} samples/pixel")
     ref_scene = with_technique(scene, i, "raytraced")
     ref_scene.lights[i].shadow = ref_scene.lights[i].shadow.model_copy(
         update={"samples": reference_samples, "seed": 12345}
@@ -199,7 +199,7 @@ def compare(
                 TechniqueResult(t, None, None, None, None, "no plane object to receive")
             )
             continue
-        say(f"{t}: rendering")
+        say(t)
         n = max(1, frames // 5) if t == "raytraced" else frames
         ms = _median_ms(lambda s=s: renderer.render(s, **kw), n)
         image = renderer.render(s, **kw)

@@ -87,3 +87,20 @@ def write_npy(path, array: np.ndarray) -> Path:
 
     _atomic_write(p, save)
     return p
+
+
+class RenderedImage(np.ndarray):
+    """An (H, W, 3) uint8 image that Jupyter shows inline (``_repr_png_``); in
+    every other respect a numpy array."""
+
+    def _repr_png_(self) -> bytes:
+        import io
+
+        from PIL import Image
+
+        a = np.asarray(self)
+        if a.dtype != np.uint8:
+            a = np.clip(a, 0, 255).astype(np.uint8)
+        buf = io.BytesIO()
+        Image.fromarray(np.ascontiguousarray(a)).save(buf, "PNG")
+        return buf.getvalue()

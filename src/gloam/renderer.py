@@ -26,6 +26,7 @@ from .context import create_context, gl_info
 from .envmap.gpu import ENV_UNIT, EnvTextures
 from .errors import GloamError, SceneError
 from .fog import FogPasses
+from .images import RenderedImage
 from .meshes import MeshPart, load_mesh_file, primitive
 from .scene import PRIMITIVES, Camera, Scene, SceneObject, world_matrices
 from .shaderlib import ProgramCache
@@ -473,7 +474,8 @@ class Renderer:
         samples: int | None = None,
         shading: str = "blinn-phong",
     ) -> np.ndarray:
-        """Render a frame: (H, W, 3) uint8 sRGB, row 0 at the top.
+        """Render a frame: (H, W, 3) uint8 sRGB, row 0 at the top (a numpy array that
+        Jupyter displays inline).
 
         ``camera`` overrides the scene's camera; ``shading="bare"`` draws the same
         geometry in flat colour (the benchmark's fill-rate floor)."""
@@ -550,7 +552,8 @@ class Renderer:
         ctx.disable_direct(GL_FRAMEBUFFER_SRGB)
         self.stats["frames"] += 1
         image = np.frombuffer(data, np.uint8).reshape(h, w, 3)
-        return np.ascontiguousarray(image[::-1])  # GL rows are bottom-up: flip once, here
+        # GL rows are bottom-up: flip once, here; shown inline by Jupyter
+        return np.ascontiguousarray(image[::-1]).view(RenderedImage)
 
     # --- fog ----------------------------------------------------------------------
 

@@ -357,11 +357,62 @@ class Environment(Model):
     dynamic_size: int = Field(256, ge=8, le=4096, description="face size of dynamic captures")
 
 
+class Keyframe(Model):
+    """One key of an animation track: the values it sets at ``time`` (seconds).
+    Camera keys take position / target; light keys position / target / intensity;
+    object keys position / rotation / scale."""
+
+    time: float = Field(ge=0.0)
+    position: Vec3 | None = None
+    target: Vec3 | None = None
+    rotation: Vec3 | None = None
+    scale: float | Vec3 | None = None
+    intensity: float | None = Field(None, ge=0.0)
+
+
+def _ordered(keys: list[Keyframe]) -> list[Keyframe]:
+    if not keys:
+        raise ValueError("a track needs at least one keyframe")
+    for a, b in zip(keys, keys[1:], strict=False):
+        if b.time <= a.time:
+            raise ValueError(f"keyframe times must increase: {b.time} follows {a.time}")
+    return keys
+
+
+class Animation(Model):
+    """``[animation]``: what moves over ``frames / fps`` seconds (gloam animate)."""
+
+    frames: int = Field(48, ge=1, le=100000)
+    fps: float = Field(24.0, gt=0.0, le=240.0)
+    orbit: float | None = Field(
+        None, description="degrees the camera circles its target about +Y over the animation"
+    )
+    camera: list[Keyframe] | None = None
+    lights: dict[str, list[Keyframe]] = Field(default_factory=dict)
+    objects: dict[str, list[Keyframe]] = Field(default_factory=dict)
+    interpolation: Literal["linear", "smooth"] = "smooth"
+
+    @model_validator(mode="after")
+    def _check(self) -> Animation:
+        if self.camera is not None:
+            _ordered(self.camera)
+            if self.orbit is not None:
+                raise ValueError("give orbit or camera keyframes, not both")
+        for tracks in (self.lights, self.objects):
+            for name, keys in tracks.items():
+                try:
+                    _ordered(keys)
+                except ValueError as exc:
+                    raise ValueError(f"{name}: {exc}") from None
+        return self
+
+
 class Scene(Model):
     render: RenderSettings = Field(default_factory=RenderSettings)
     camera: Camera = Field(default_factory=Camera)
     environment: Environment | None = Field(None, description="environment map; none by default")
     fog: Fog | None = Field(None, description="fog; none by default")
+    animation: Animation | None = Field(None, description="what gloam animate moves")
     lights: list[Light] = Field(default_factory=list)
     objects: list[SceneObject] = Field(default_factory=list)
     #: folder that relative paths (meshes, textures) are resolved against
@@ -379,6 +430,15 @@ class Scene(Model):
                     f"objects[{i}].material.{key}: the scene has no [environment] to "
                     'reflect (add one, or set env = "dynamic")'
                 )
+        if self.animation is not None:
+            light_names = {light.name for light in self.lights if light.name}
+            object_names = {o.name for o in self.objects if o.name}
+            for name in self.animation.lights:
+                if name not in light_names:
+                    raise ValueError(f"animation.lights: no light is named {name!r}")
+            for name in self.animation.objects:
+                if name not in object_names:
+                    raise ValueError(f"animation.objects: no object is named {name!r}")
         lit = [light for light in self.lights if light.type != "ambient"]
         if len(lit) > MAX_LIGHTS:
             raise ValueError(f"at most {MAX_LIGHTS} non-ambient lights, got {len(lit)}")

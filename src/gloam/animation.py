@@ -1,0 +1,185 @@
+"""Animation: the scene at a time, and ``gloam animate``'s frame loop and writers.
+
+``[animation]`` (gloam.scene.Animation) moves the camera (an orbit about its
+target around +Y, or keyframes of position and target), lights (position,
+target, intensity) and objects (position, rotation, scale) by name. Between
+keyframes values are interpolated linearly or with smoothstep ("smooth"); before
+the first key and after the last they hold. Frame k is at time k / fps.
+
+One Renderer renders every frame, so programs, meshes and textures are built
+once and shadow buffers are re-rendered only for frames where a light or a
+caster moved (a camera-only orbit renders each light's buffer once).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .errors import GloamError, OutputError
+from .scene import Keyframe, Scene
+
+VIDEO_SUFFIXES = (".mp4", ".gif")
+
+
+def _interp(keys: list[Keyframe], t: float, attr: str, smooth: bool):
+    pts = [(k.time, getattr(k, attr)) for k in keys if getattr(k, attr) is not None]
+    if not pts:
+        return None
+    if t <= pts[0][0]:
+        return pts[0][1]
+    if t >= pts[-1][0]:
+        return pts[-1][1]
+    for (t0, a), (t1, b) in zip(pts, pts[1:], strict=False):
+        if t0 <= t <= t1:
+            u = (t - t0) / (t1 - t0)
+            if smooth:
+                u = u * u * (3 - 2 * u)
+            av = np.asarray(a, dtype=np.float64)
+            bv = np.asarray(b, dtype=np.float64)
+            v = av + (bv - av) * u
+            return float(v) if v.ndim == 0 else tuple(map(float, v))
+    return pts[-1][1]
+
+
+def scene_at(scene: Scene, t: float, orbit: float | None = None) -> Scene:
+    """A copy of ``scene`` as its animation has it at time ``t`` (seconds).
+    ``orbit`` (degrees over the whole animation) overrides the scene's."""
+    anim = scene.animation
+    s = scene.model_copy(deep=True)
+    if anim is None and orbit is None:
+        return s
+    frames = anim.frames if anim else 48
+    fps = anim.fps if anim else 24.0
+    smooth = anim.interpolation == "smooth" if anim else True
+    duration = frames / fps
+    degrees = orbit if orbit is not None else (anim.orbit if anim else None)
+    if degrees is not None:
+        a = math.radians(degrees * t / duration)
+        p = np.asarray(s.camera.position, float) - np.asarray(s.camera.target, float)
+        c, sn = math.cos(a), math.sin(a)
+        rotated = np.array([c * p[0] + sn * p[2], p[1], -sn * p[0] + c * p[2]])
+        s.camera.position = tuple(map(float, rotated + np.asarray(s.camera.target, float)))
+    elif anim is not None and anim.camera:
+        for attr in ("position", "target"):
+            v = _interp(anim.camera, t, attr, smooth)
+            if v is not None:
+                setattr(s.camera, attr, v)
+    if anim is None:
+        return s
+    for name, keys in anim.lights.items():
+        light = next(x for x in s.lights if x.name == name)
+        for attr in ("position", "target", "intensity"):
+            v = _interp(keys, t, attr, smooth)
+            if v is not None and attr in type(light).model_fields:
+                setattr(light, attr, v)
+    for name, keys in anim.objects.items():
+        obj = s.object(name)
+        for attr in ("position", "rotation", "scale"):
+            v = _interp(keys, t, attr, smooth)
+            if v is not None:
+                setattr(obj, attr, v)
+    return s
+
+
+def check_output(out: str) -> tuple[Path, str]:
+    """(path, kind): kind "video" (.mp4, .gif) or "folder" (a directory, or a path
+    ending in /). Fails early, before any rendering."""
+    p = Path(out)
+    if out.endswith(("/", "\\")) or p.is_dir():
+        if p.exists() and not p.is_dir():
+            raise OutputError(f"{p}: exists and is not a folder")
+        if not p.parent.is_dir():
+            raise OutputError(f"{p}: output folder {p.parent} does not exist")
+        return p, "folder"
+    if p.suffix.lower() not in VIDEO_SUFFIXES:
+        raise OutputError(
+            f"{p}: unsupported animation output {p.suffix or '(none)'!r} "
+            f"(expected .mp4, .gif or a folder ending in /)"
+        )
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise OutputError(f"{p}: output folder {parent} does not exist")
+    return p, "video"
+
+
+def frame_path(folder: Path, k: int) -> Path:
+    return folder / f"frame_{k:05d}.png"
+
+
+def animate(
+    renderer,
+    scene: Scene,
+    out: str,
+    frames: int | None = None,
+    fps: float | None = None,
+    orbit: float | None = None,
+    width: int | None = None,
+    height: int | None = None,
+    samples: int | None = None,
+    progress=None,
+) -> dict[str, object]:
+    """Render the animation to ``out`` (.mp4, .gif or a folder of PNGs; a folder
+    keeps the frames already there, so an interrupted run resumes). Returns
+    {"frames", "rendered", "seconds", "path"}."""
+    import time
+
+    from .images import _atomic_write, write_image
+
+    path, kind = check_output(out)
+    anim = scene.animation
+    n = int(frames or (anim.frames if anim else 48))
+    rate = float(fps or (anim.fps if anim else 24.0))
+    if anim is not None and (frames or fps):
+        anim = scene.animation = anim.model_copy(update={"frames": n, "fps": rate})
+    elif anim is None:
+        from .scene import Animation
+
+        scene = scene.model_copy(update={"animation": Animation(frames=n, fps=rate)})
+    if kind == "folder":
+        path.mkdir(exist_ok=True)
+    images: list[np.ndarray] = []
+    rendered = 0
+    t0 = time.perf_counter()
+    for k in range(n):
+        if kind == "folder" and frame_path(path, k).exists():
+            if progress:
+                progress.update(1, "kept")
+            continue
+        s = scene_at(scene, k / rate, orbit)
+        img = renderer.render(s, width=width, height=height, samples=samples)
+        rendered += 1
+        if kind == "folder":
+            write_image(frame_path(path, k), img)
+        else:
+            images.append(np.asarray(img))
+        if progress:
+            progress.update(1)
+    if kind == "video":
+        if path.suffix.lower() == ".gif":
+            from PIL import Image
+
+            first, *rest = [Image.fromarray(im) for im in images]
+            _atomic_write(path, lambda tmp: first.save(
+                tmp, "GIF", save_all=True, append_images=rest,
+                duration=round(1000 / rate), loop=0))  # fmt: skip
+        else:
+            h, w = images[0].shape[:2]
+            if w % 2 or h % 2:
+                raise GloamError(f"{path}: MP4 needs an even width and height, got {w}x{h}")
+            import imageio_ffmpeg
+
+            def save(tmp: str) -> None:
+                writer = imageio_ffmpeg.write_frames(
+                    tmp, (w, h), fps=rate, codec="libx264", quality=8, pix_fmt_in="rgb24",
+                    pix_fmt_out="yuv420p", macro_block_size=1, output_params=["-f", "mp4"],
+                )  # fmt: skip
+                writer.send(None)
+                for im in images:
+                    writer.send(np.ascontiguousarray(im).tobytes())
+                writer.close()
+
+            _atomic_write(path, save)
+    return {"frames": n, "rendered": rendered, "seconds": time.perf_counter() - t0, "path": path}
