@@ -37,12 +37,17 @@ def test_scene_at_interpolates_and_holds():
 def test_linear_interpolation_and_camera_keys():
     s = scene(
         objects=[{"name": "o", "mesh": "cube"}],
-        animation={"interpolation": "linear",
-                   "camera": [{"time": 0, "position": [0, 1, 5]},
-                              {"time": 1, "position": [0, 1, 9], "target": [1, 0, 0]}],
-                   "objects": {"o": [{"time": 0, "rotation": [0, 0, 0]},
-                                     {"time": 2, "rotation": [0, 90, 0]}]}},
-    )  # fmt: skip
+        animation={
+            "interpolation": "linear",
+            "camera": [
+                {"time": 0, "position": [0, 1, 5]},
+                {"time": 1, "position": [0, 1, 9], "target": [1, 0, 0]},
+            ],
+            "objects": {
+                "o": [{"time": 0, "rotation": [0, 0, 0]}, {"time": 2, "rotation": [0, 90, 0]}]
+            },
+        },
+    )
     t = scene_at(s, 0.25)
     assert t.camera.position == pytest.approx((0, 1, 6))
     assert t.camera.target == (1, 0, 0)  # one key: held
@@ -55,15 +60,34 @@ def test_camera_orbit_renders_each_shadow_buffer_once(renderer, tmp_path):
     out = animate(renderer, s, str(tmp_path / "f") + "/", frames=6, orbit=60)
     assert out["rendered"] == 6
     assert renderer.stats["shadow_passes"] - before <= 1  # 0 if already cached
-    frames = [np.asarray(__import__("PIL.Image").Image.open(frame_path(tmp_path / "f", k)))
-              for k in range(6)]  # fmt: skip
+    frames = [
+        np.asarray(__import__("PIL.Image").Image.open(frame_path(tmp_path / "f", k)))
+        for k in range(6)
+    ]
     assert not np.array_equal(frames[0], frames[5])  # the camera moved
 
 
 def test_mp4_has_every_frame(tmp_path):
     out = tmp_path / "orbit.mp4"
-    rc = main(["animate", TURNTABLE, "-o", str(out), "--frames", "24", "--width", "96",
-               "--height", "64", "--samples", "1", "--orbit", "180", "-q"])  # fmt: skip
+    rc = main(
+        [
+            "animate",
+            TURNTABLE,
+            "-o",
+            str(out),
+            "--frames",
+            "24",
+            "--width",
+            "96",
+            "--height",
+            "64",
+            "--samples",
+            "1",
+            "--orbit",
+            "180",
+            "-q",
+        ]
+    )
     assert rc == 0
     import imageio.v2 as iio
 
@@ -75,8 +99,24 @@ def test_mp4_has_every_frame(tmp_path):
 
 def test_gif_output(tmp_path):
     out = tmp_path / "a.gif"
-    assert main(["animate", TURNTABLE, "-o", str(out), "--frames", "3", "--width", "48",
-                 "--height", "32", "-q"]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "animate",
+                TURNTABLE,
+                "-o",
+                str(out),
+                "--frames",
+                "3",
+                "--width",
+                "48",
+                "--height",
+                "32",
+                "-q",
+            ]
+        )
+        == 0
+    )
     from PIL import Image
 
     assert Image.open(out).n_frames == 3
@@ -84,8 +124,18 @@ def test_gif_output(tmp_path):
 
 def test_folder_output_resumes(tmp_path):
     folder = tmp_path / "frames"
-    args = ["animate", TURNTABLE, "-o", f"{folder}/", "--frames", "6", "--width", "48",
-            "--height", "32"]  # fmt: skip
+    args = [
+        "animate",
+        TURNTABLE,
+        "-o",
+        f"{folder}/",
+        "--frames",
+        "6",
+        "--width",
+        "48",
+        "--height",
+        "32",
+    ]
     p = run(*args, "-q")
     assert p.returncode == 0, p.stderr
     for k in (2, 4):  # as if killed before these were written
@@ -102,11 +152,13 @@ def test_folder_output_resumes(tmp_path):
     "animation, message",
     [
         ({"spin": 3}, "animation.spin: unknown key"),
-        ({"camera": [{"time": 1, "position": [0, 0, 1]}, {"time": 0.5, "position": [0, 0, 2]}]},
-         "keyframe times must increase"),
+        (
+            {"camera": [{"time": 1, "position": [0, 0, 1]}, {"time": 0.5, "position": [0, 0, 2]}]},
+            "keyframe times must increase",
+        ),
         ({"objects": {"ghost": [{"time": 0}]}}, "animation.objects: no object is named 'ghost'"),
     ],
-)  # fmt: skip
+)
 def test_bad_animation(animation, message):
     with pytest.raises(SceneError, match=message):
         scene(objects=[{"name": "o", "mesh": "cube"}], animation=animation)

@@ -164,3 +164,21 @@ def test_readme_python_api_example_runs():
     exec(compile(code, "README.md", "exec"), ns)
     assert ns["image"].shape == (360, 640, 3)
     assert ns["aov"]["depth"].shape == (36, 64)
+
+
+def test_a_dumped_scene_loads_back():
+    """model_dump (every default written out) is valid scene data again."""
+    import gloam
+    from gloam.cli import demo_scene
+
+    for s in (demo_scene(), gloam.load_scene(gloam_examples() / "turntable.toml"),
+              gloam.load_scene(gloam_examples() / "fog" / "volumetric.toml")):  # fmt: skip
+        data = s.model_dump(mode="json", exclude_none=True)
+        back = gloam.scene_from_dict(data, base_dir=s.base_dir)
+        assert back.model_dump() == s.model_dump()
+
+
+def gloam_examples():
+    from .conftest import REPO
+
+    return REPO / "examples"

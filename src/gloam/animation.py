@@ -162,9 +162,17 @@ def animate(
             from PIL import Image
 
             first, *rest = [Image.fromarray(im) for im in images]
-            _atomic_write(path, lambda tmp: first.save(
-                tmp, "GIF", save_all=True, append_images=rest,
-                duration=round(1000 / rate), loop=0))  # fmt: skip
+            _atomic_write(
+                path,
+                lambda tmp: first.save(
+                    tmp,
+                    "GIF",
+                    save_all=True,
+                    append_images=rest,
+                    duration=round(1000 / rate),
+                    loop=0,
+                ),
+            )
         else:
             h, w = images[0].shape[:2]
             if w % 2 or h % 2:
@@ -173,9 +181,16 @@ def animate(
 
             def save(tmp: str) -> None:
                 writer = imageio_ffmpeg.write_frames(
-                    tmp, (w, h), fps=rate, codec="libx264", quality=8, pix_fmt_in="rgb24",
-                    pix_fmt_out="yuv420p", macro_block_size=1, output_params=["-f", "mp4"],
-                )  # fmt: skip
+                    tmp,
+                    (w, h),
+                    fps=rate,
+                    codec="libx264",
+                    quality=8,
+                    pix_fmt_in="rgb24",
+                    pix_fmt_out="yuv420p",
+                    macro_block_size=1,
+                    output_params=["-f", "mp4"],
+                )
                 writer.send(None)
                 for im in images:
                     writer.send(np.ascontiguousarray(im).tobytes())

@@ -61,6 +61,25 @@ def build_parser() -> argparse.ArgumentParser:
     _frame_options(d)
     d.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
 
+    from .viewer import keys_help
+
+    v = sub.add_parser(
+        "view",
+        help="open an interactive window on a scene",
+        epilog=keys_help(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    v.add_argument("scene", help="scene file (TOML); reloaded when it changes")
+    v.add_argument("--width", type=_positive, default=960)
+    v.add_argument("--height", type=_positive, default=540)
+    v.add_argument("--screenshots", default=".", help="folder for screenshots (P)")
+    v.add_argument(
+        "--keys",
+        default="",
+        help="scripted key presses, one per frame, e.g. 'p t p quit' (testing, demos)",
+    )
+    v.add_argument("--frames", type=_positive, help="quit after this many frames")
+
     a = sub.add_parser("animate", help="render a scene's animation to a video or PNG frames")
     a.add_argument("scene", help="scene file (TOML) with an optional [animation] table")
     a.add_argument(
@@ -271,6 +290,19 @@ def cmd_demo(args) -> int:
     return 0
 
 
+def cmd_view(args) -> int:
+    from .viewer import run
+
+    return run(
+        args.scene,
+        args.width,
+        args.height,
+        args.screenshots,
+        args.keys.split() or None,
+        args.frames,
+    )
+
+
 def cmd_animate(args) -> int:
     from .animation import animate, check_output
     from .progress import Progress
@@ -406,6 +438,7 @@ def main(argv: list[str] | None = None) -> int:
         "demo": cmd_demo,
         "compare": cmd_compare,
         "animate": cmd_animate,
+        "view": cmd_view,
         "normalmap": cmd_normalmap,
         "envmap": cmd_envmap,
         "info": cmd_info,

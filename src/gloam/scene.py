@@ -123,7 +123,7 @@ class Shadow(Model):
             raise ValueError("receiver: planar shadows need the name of their receiver object")
         if self.technique != "planar" and self.receiver is not None:
             raise ValueError("receiver applies to technique 'planar' only")
-        if self.technique != "planar" and "darkness" in self.model_fields_set:
+        if self.technique != "planar" and self.darkness != 1.0:
             raise ValueError("darkness applies to technique 'planar' only")
         return self
 
