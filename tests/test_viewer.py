@@ -120,23 +120,26 @@ def test_xdotool_reload_and_a_broken_edit(display, tmp_path):
     )
 
     def key(name: str, expect_shot: int | None = None) -> None:
-        subprocess.run(
-            [
-                "xdotool",
-                "search",
-                "--sync",
-                "--name",
-                "gloam: scene.toml",
-                "windowfocus",
-                "--sync",
-                "key",
-                name,
-            ],
+        wid = subprocess.run(
+            ["xdotool", "search", "--sync", "--name", "gloam: scene.toml"],
             env=env,
-            timeout=30,
+            timeout=60,
             check=True,
             capture_output=True,
-        )
+            text=True,
+        ).stdout.split()[0]
+        for _attempt in range(5):  # no window manager: focus, then type (XTEST)
+            focus = subprocess.run(
+                ["xdotool", "windowfocus", wid], env=env, timeout=30, capture_output=True
+            )
+            sent = subprocess.run(
+                ["xdotool", "key", name], env=env, timeout=30, capture_output=True
+            )
+            if focus.returncode == 0 and sent.returncode == 0:
+                break
+            time.sleep(0.5)
+        else:
+            raise AssertionError(f"xdotool could not send {name}: {sent.stderr!r}")
         if expect_shot is not None:
             deadline = time.time() + 30
             while not (tmp_path / f"screenshot_{expect_shot:03d}.png").exists():
