@@ -402,9 +402,11 @@ def cmd_envmap(args) -> int:
         if args.tool == "convert":
             env = load_env(args.input, args.layout, where=args.input)
         else:
+            from .progress import Progress
             from .scene_file import load_scene
 
-            env = r.env.capture(load_scene(args.scene), args.at, args.size)
+            with Progress(6, "capture", args.quiet, unit="face") as bar:
+                env = r.env.capture(load_scene(args.scene), args.at, args.size, progress=bar)
         result = convert(r, env, args.to, args.size)
     paths = write_env(result, out, args.to)
     if not args.quiet:

@@ -303,13 +303,15 @@ def run(
                 except GloamError as exc:
                     error = str(exc)
                     print(f"gloam view: error: {exc}", file=sys.stderr, flush=True)
-            keys_move = {"w": 0, "s": 0, "a": 0, "d": 0}
+            keys_move = {"w": 0, "s": 0, "a": 0, "d": 0, "q": 0, "e": 0}
             if state.fly:
                 for k, g in (
                     ("w", glfw.KEY_W),
                     ("s", glfw.KEY_S),
                     ("a", glfw.KEY_A),
                     ("d", glfw.KEY_D),
+                    ("q", glfw.KEY_Q),
+                    ("e", glfw.KEY_E),
                 ):
                     keys_move[k] = glfw.get_key(window, g) == glfw.PRESS
                 fwd = state.target - state.position
@@ -319,6 +321,7 @@ def run(
                 state.target += (
                     fwd * (keys_move["w"] - keys_move["s"])
                     + right * (keys_move["d"] - keys_move["a"])
+                    + np.array([0.0, 1.0, 0.0]) * (keys_move["e"] - keys_move["q"])
                 ) * step
             save = False
             for key in pressed:

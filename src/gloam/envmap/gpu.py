@@ -150,7 +150,7 @@ class EnvTextures:
 
     # --- capture ------------------------------------------------------------------------
 
-    def capture(self, scene, at, size: int, exclude: int | None = None) -> EnvImage:
+    def capture(self, scene, at, size: int, exclude: int | None = None, progress=None) -> EnvImage:
         """The lecture's capture: the scene's six 90-degree views from ``at`` (every
         technique the scene uses), as a linear cube. ``exclude``: an object index
         left out (a reflective object capturing its own surroundings)."""
@@ -177,6 +177,8 @@ class EnvTextures:
             )
             img = self.r.render(s, cam, width=size, height=size)
             faces.append(srgb_to_linear(img[::-1] / 255.0).astype(np.float32))
+            if progress is not None:
+                progress.update(1, f)
         self.r.stats["env_captures"] += 1
         return EnvImage("cube", np.stack(faces), False, "capture")
 
