@@ -138,3 +138,29 @@ def test_fog_examples_render(tmp_path):
     for path in sorted((REPO / "examples" / "fog").glob("*.toml")):
         out = tmp_path / f"{path.stem}.png"
         assert main(["render", str(path), "-o", str(out), *SMALL, "-q"]) == 0, path
+
+
+def test_usage_errors_are_one_line(tmp_path):
+    scene = str(REPO / "examples" / "reference.toml")
+    for args in (
+        ["render", scene, "-o", str(tmp_path / "a.png"), "--fog", "foggy"],
+        ["render", scene, "-o", str(tmp_path / "a.png"), "--width", "0"],
+        ["envmap", "capture", scene, "--at", "0,1", "-o", str(tmp_path / "a.png")],
+    ):
+        p = run(*args)
+        assert p.returncode == 2
+        assert len(p.stderr.strip().splitlines()) == 1, p.stderr
+        assert "see gloam" in p.stderr
+    assert not list(tmp_path.iterdir())
+    p = run("--version")
+    assert p.returncode == 0 and p.stdout.startswith("gloam ")
+
+
+def test_api_size_errors(renderer):
+    import gloam
+
+    s = gloam.Scene()
+    with pytest.raises(gloam.GloamError, match="at least 1"):
+        renderer.render(s, width=-5, height=10)
+    with pytest.raises(gloam.GloamError, match="at least 1"):
+        renderer.render(s, width=0, height=10)

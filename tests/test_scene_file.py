@@ -50,7 +50,7 @@ def test_issue_example_parses_with_documented_defaults():
         ({"render": {"width": 3.5}}, "render.width: expected an integer, got 3.5"),
         (
             {"objects": [{"mesh": "cube", "material": {"diffuse": [1, 1, 2]}}]},
-            "objects[0].material.diffuse[2]: expected a value <= 1.0, got 2",
+            "objects[0].material.diffuse[2]: expected a value <= 1, got 2",
         ),
         (
             {"objects": [{"mesh": "cube", "material": {"diffuse": "red"}}]},
@@ -124,10 +124,12 @@ def test_invalid_toml_and_missing_file(tmp_path):
 
 def test_api_assignment_is_validated():
     s = gloam.Scene()
-    from pydantic import ValidationError
-
-    with pytest.raises(ValidationError):
+    with pytest.raises(gloam.SceneError, match="RenderSettings: width: expected a value >= 1"):
         s.render.width = 0
+    with pytest.raises(gloam.SceneError, match="SpotLight: outer: expected a value < 90"):
+        gloam.SpotLight(outer=120)
+    with pytest.raises(gloam.SceneError, match="SceneObject: siz: unknown key"):
+        gloam.SceneObject(mesh="plane", siz=3)
     s.render.width = 64
     assert s.render.width == 64
 

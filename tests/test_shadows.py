@@ -199,3 +199,16 @@ def test_pcss_contact_hardening_like_the_reference(renderer, light):
     assert got[2] >= got[0] + 3, (got, want)  # measurably wider far from the contact
     for g, r in zip(got, want, strict=True):
         assert abs(g - r) <= max(2.0, 0.4 * r), (got, want)
+
+
+def test_pcss_with_an_ideal_light_is_a_hard_shadow(renderer):
+    """Zero size (the default radius): PCSS degrades to the hard shadow."""
+    from gloam.shadows.metrics import compare_visibility
+    from gloam.shadows.raytraced import visibility_from_renderer
+
+    for light in (POINT, SUN):
+        s = reference({**light, "shadow": {"filter": "pcss"}})
+        vis = renderer.render_aovs(s, ["visibility"])["visibility1"]
+        ref = visibility_from_renderer(renderer, s, 1, samples=1)
+        m = compare_visibility(vis, ref, ground_mask(renderer, s))
+        assert m["iou"] >= 0.95, (light["type"], m)

@@ -105,6 +105,20 @@ def check_output(out: str) -> tuple[Path, str]:
     return p, "video"
 
 
+def _size_of(png: Path) -> tuple[int, int] | None:
+    from PIL import Image
+
+    try:
+        with Image.open(png) as im:
+            return im.size
+    except OSError:
+        return None  # unreadable (a torn file from another tool): render it again
+
+
+def _frame_size(scene: Scene, width, height) -> tuple[int, int]:
+    return (int(width or scene.render.width), int(height or scene.render.height))
+
+
 def frame_path(folder: Path, k: int) -> Path:
     return folder / f"frame_{k:05d}.png"
 
@@ -122,7 +136,7 @@ def animate(
     progress=None,
 ) -> dict[str, object]:
     """Render the animation to ``out`` (.mp4, .gif or a folder of PNGs; a folder
-    keeps the frames already there, so an interrupted run resumes). Returns
+    keeps the frames already there at this size, so an interrupted run resumes). Returns
     {"frames", "rendered", "seconds", "path"}."""
     import time
 
@@ -145,9 +159,10 @@ def animate(
     t0 = time.perf_counter()
     for k in range(n):
         if kind == "folder" and frame_path(path, k).exists():
-            if progress:
-                progress.update(1, "kept")
-            continue
+            if _size_of(frame_path(path, k)) == _frame_size(scene, width, height):
+                if progress:
+                    progress.update(1, "kept")
+                continue  # rendered by an earlier run: resume after it
         s = scene_at(scene, k / rate, orbit)
         img = renderer.render(s, width=width, height=height, samples=samples)
         rendered += 1

@@ -34,11 +34,21 @@ def _aov_list(text: str) -> list[str]:
     return names
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, with a user's mistake reported in one line (and exit code 2)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    from . import __version__
+
+    p = _Parser(
         prog="gloam",
         description="Real-time rendering of the classic lighting techniques, headless on OpenGL.",
     )
+    p.add_argument("--version", action="version", version=f"gloam {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
@@ -154,7 +164,7 @@ def build_parser() -> argparse.ArgumentParser:
     env = sub.add_parser("envmap", help="environment-map tools: convert, capture")
     env_sub = env.add_subparsers(dest="tool", metavar="TOOL")
     env_sub.required = True
-    targets = ("cube", "cross", "vcross", "equirect", "sphere")
+    targets = ("cube", "cross", "hcross", "vcross", "equirect", "sphere")
     cv = env_sub.add_parser("convert", help="convert an environment map to another layout")
     cv.add_argument("input", help="an image (cross, equirect, sphere) or a folder of six faces")
     cv.add_argument(

@@ -51,7 +51,7 @@ def gl_info(ctx, backend: str | None = None) -> dict[str, object]:
         "renderer": renderer,
         "vendor": str(info.get("GL_VENDOR", "?")),
         "gl_version": str(info.get("GL_VERSION", "?")),
-        "glsl_version": str(info.get("GL_SHADING_LANGUAGE_VERSION", "?")),
+        "glsl_version": _glsl_version(ctx),
         "software": any(k in renderer.lower() for k in ("llvmpipe", "softpipe", "swrast")),
         "max_texture_size": int(info.get("GL_MAX_TEXTURE_SIZE", 0)),
         "max_cube_map_size": int(info.get("GL_MAX_CUBE_MAP_TEXTURE_SIZE", 0)),
@@ -59,3 +59,17 @@ def gl_info(ctx, backend: str | None = None) -> dict[str, object]:
         "max_texture_units": int(ctx.max_texture_units),
         "max_anisotropy": float(ctx.max_anisotropy),
     }
+
+
+def _glsl_version(ctx) -> str:
+    """GL_SHADING_LANGUAGE_VERSION (moderngl's info does not carry it)."""
+    import ctypes
+    import ctypes.util
+
+    try:
+        lib = ctypes.CDLL(ctypes.util.find_library("GL") or "libGL.so.1")
+        lib.glGetString.restype = ctypes.c_char_p
+        value = lib.glGetString(0x8B8C)  # GL_SHADING_LANGUAGE_VERSION
+        return value.decode() if value else "?"
+    except (OSError, AttributeError):
+        return "?"

@@ -241,6 +241,8 @@ def load_mesh_file(path: Path, smooth: bool = True, where: str = "") -> list[Mes
             f"{prefix}{path}: unsupported mesh format {path.suffix or '(none)'!r} "
             f"(expected one of {', '.join(MESH_SUFFIXES)})"
         )
+    if not Path(path).is_file():
+        raise SceneError(f"{prefix}file not found: {path}")
     try:
         loaded = trimesh.load(str(path), process=False, maintain_order=True)
     except Exception as exc:  # trimesh raises many types for bad files

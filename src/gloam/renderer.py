@@ -452,9 +452,11 @@ class Renderer:
     # --- frame ------------------------------------------------------------------------
 
     def _settings(self, scene, width, height, samples) -> tuple[int, int, int]:
-        w = int(width or scene.render.width)
-        h = int(height or scene.render.height)
-        s = int(samples or scene.render.samples)
+        w = int(scene.render.width if width is None else width)
+        h = int(scene.render.height if height is None else height)
+        s = int(scene.render.samples if samples is None else samples)
+        if w < 1 or h < 1 or s < 1:
+            raise GloamError(f"image size {w}x{h} with {s} samples: each must be at least 1")
         limit = self.max_texture_size
         if w > limit or h > limit:
             raise GloamError(f"image size {w}x{h} exceeds this GL's maximum of {limit}")

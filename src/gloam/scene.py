@@ -11,7 +11,14 @@ import math
 from pathlib import Path
 from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 MAX_LIGHTS = 16
 
@@ -34,10 +41,38 @@ PRIMITIVES: dict[str, tuple[str, ...]] = {
 SIZE_KEYS = ("size", "radius", "height", "tube", "segments", "rings")
 
 
-class Model(BaseModel):
-    """Base: unknown keys are errors, assignments are validated."""
+class _FriendlyErrors(type(BaseModel)):
+    """Building a model from Python (``Light(...)``) raises SceneError with a
+    one-line message instead of pydantic's ValidationError. (A metaclass call,
+    not ``__init__``: pydantic would call a custom ``__init__`` for nested
+    models too, and the error would lose its key path.)"""
+
+    def __call__(cls, *args, **kwargs):
+        try:
+            return super().__call__(*args, **kwargs)
+        except ValidationError as exc:
+            raise _scene_error(exc, cls.__name__) from None
+
+
+class Model(BaseModel, metaclass=_FriendlyErrors):
+    """Base: unknown keys are errors, assignments are validated. Built or changed
+    from Python, a bad value raises :class:`gloam.SceneError` with a one-line
+    message (the same as a scene file gets), not pydantic's ValidationError."""
 
     model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+    def __setattr__(self, name: str, value) -> None:
+        try:
+            super().__setattr__(name, value)
+        except ValidationError as exc:
+            raise _scene_error(exc, type(self).__name__) from None
+
+
+def _scene_error(exc: ValidationError, where: str):
+    from .errors import SceneError
+    from .scene_file import format_validation_error
+
+    return SceneError(format_validation_error(exc, where))
 
 
 def _nonzero(v: Vec3, what: str) -> Vec3:

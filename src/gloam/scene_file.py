@@ -131,6 +131,8 @@ def _format_error(err: dict) -> str:
         return f"{path}: {_EXPECTED[etype]}, got {got!r}"
     if etype in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
         bound = next(iter(err.get("ctx", {}).values()), None)
+        if isinstance(bound, float) and bound.is_integer():
+            bound = int(bound)  # "< 90", not "< 90.0"
         op = {
             "greater_than": ">",
             "greater_than_equal": ">=",
@@ -143,17 +145,22 @@ def _format_error(err: dict) -> str:
     return f"{path}: {msg[0].lower() + msg[1:]}, got {got!r}"
 
 
+def format_validation_error(exc: ValidationError, source: str) -> str:
+    """One line for a pydantic error: the source, the key path, what was expected."""
+    errors = exc.errors()
+    # a union (float | Vec3) produces one error per branch: report the first
+    first = _format_error(errors[0])
+    more = len({tuple(e["loc"][:2]) for e in errors}) - 1
+    tail = f" (and {more} more error{'s' if more > 1 else ''})" if more > 0 else ""
+    return f"{source}: {first}{tail}"
+
+
 def scene_from_dict(data: dict, source: str = "<scene>", base_dir: Path | None = None) -> Scene:
     """Validate a plain dict (as read from TOML) into a Scene; raises SceneError."""
     try:
         scene = Scene.model_validate(data)
     except ValidationError as exc:
-        errors = exc.errors()
-        # a union (float | Vec3) produces one error per branch: report the first
-        first = _format_error(errors[0])
-        more = len({tuple(e["loc"][:2]) for e in errors}) - 1
-        tail = f" (and {more} more error{'s' if more > 1 else ''})" if more > 0 else ""
-        raise SceneError(f"{source}: {first}{tail}") from None
+        raise SceneError(format_validation_error(exc, source)) from None
     scene.source = source
     scene.base_dir = base_dir if base_dir is not None else Path.cwd()
     check_files(scene)
@@ -173,10 +180,11 @@ def check_files(scene: Scene) -> None:
                     else f" (expected a primitive: {', '.join(PRIMITIVES)}, or a mesh file)"
                 )
                 raise SceneError(f"{scene.source}: objects[{i}].mesh: file not found: {p}{hint}")
-        tex = obj.material.texture
-        if tex is not None and not scene.resolve(tex).is_file():
-            where = f"{scene.source}: objects[{i}].material.texture"
-            raise SceneError(f"{where}: file not found: {scene.resolve(tex)}")
+        for key in ("texture", "normal_map", "height_map"):
+            f = getattr(obj.material, key)
+            if f is not None and not scene.resolve(f).is_file():
+                where = f"{scene.source}: objects[{i}].material.{key}"
+                raise SceneError(f"{where}: file not found: {scene.resolve(f)}")
 
 
 def load_scene(path: str | Path) -> Scene:

@@ -17,7 +17,7 @@ from .gpu import GpuEnv
 from .io import EnvImage, join_cross, to_srgb8
 from .mapping import FACES, cube_face_directions, equirect_directions, sphere_directions
 
-TARGETS = ("cube", "cross", "vcross", "equirect", "sphere")
+TARGETS = ("cube", "cross", "hcross", "vcross", "equirect", "sphere")  # cross = hcross
 FACE_SUFFIX = {"+x": "px", "-x": "nx", "+y": "py", "-y": "ny", "+z": "pz", "-z": "nz"}
 OUTPUT_FORMATS = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG", ".hdr": "HDR"}
 
@@ -39,7 +39,7 @@ def convert(renderer, env: EnvImage, to: str, size: int | None = None) -> EnvIma
     n = int(size or default_size(env))
     genv = GpuEnv(renderer.ctx, env)
     try:
-        if to in ("cube", "cross", "vcross"):
+        if to in ("cube", "cross", "hcross", "vcross"):
             faces = [renderer.env.probe(genv, cube_face_directions(f, n)) for f in FACES]
             return EnvImage("cube", np.stack(faces), env.hdr, env.source)
         if to == "equirect":
@@ -69,8 +69,8 @@ def write_env(env: EnvImage, out: Path, to: str) -> list[Path]:
     paths = output_paths(out, to)
     if to == "cube":
         images = list(env.data)
-    elif to in ("cross", "vcross"):
-        images = [join_cross(env.data, "hcross" if to == "cross" else "vcross")]
+    elif to in ("cross", "hcross", "vcross"):
+        images = [join_cross(env.data, "vcross" if to == "vcross" else "hcross")]
     else:
         images = [env.data]
     for path, img in zip(paths, images, strict=True):

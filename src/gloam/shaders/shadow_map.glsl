@@ -171,6 +171,7 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, int k, ShadowCoord sc, int
         // its own depth (the search radius is that cone's width at the near plane)
         float zt = linear_depth(k, d);
         float cone = (persp ? size * (zr - zt) / (zr * zt) : size * (zr - zt)) * sc.tile.z;
+        cone = max(cone, 1.5 * texel.x);   // an ideal (zero-size) light: a hard shadow
         if (d < sc.depth && length(u_poisson[t]) * search <= cone) {
             blockers += 1.0;
             zsum += zt;
