@@ -212,3 +212,19 @@ def test_pcss_with_an_ideal_light_is_a_hard_shadow(renderer):
         ref = visibility_from_renderer(renderer, s, 1, samples=1)
         m = compare_visibility(vis, ref, ground_mask(renderer, s))
         assert m["iou"] >= 0.95, (light["type"], m)
+
+
+def test_directional_view_fits_the_objects_not_a_huge_ground(renderer):
+    """A 200 x 200 ground under a unit cube: the ground (which can shadow nothing
+    above it) is left out of the directional view's fit, so the buffer's texels go
+    to the cube's shadow; ground outside the view is lit, as it is."""
+    from gloam.shadows.metrics import compare_visibility
+    from gloam.shadows.raytraced import visibility_from_renderer
+
+    s = reference({**SUN, "shadow": {"filter": "hard", "size": 1024}})
+    s.objects[0].size = 200.0
+    vis = renderer.render_aovs(s, ["visibility"])["visibility1"]
+    ref = visibility_from_renderer(renderer, s, 1, samples=1)
+    m = compare_visibility(vis, ref, ground_mask(renderer, s))
+    assert m["iou"] >= 0.97, m
+    assert m["false_shadow_rate"] <= 0.005, m

@@ -159,7 +159,8 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, int k, ShadowCoord sc, int
     float zr = linear_depth(k, sc.z);
     // 1. blocker search over the light's footprint on the near plane
     float search = persp ? size * (zr - near) / (zr * near) : size * (zr - near);
-    search = clamp(search * sc.tile.z, texel.x, 48.0 * texel.x);
+    // at most 48 texels (96 for a directional view, fitted tightly, so its texels are small)
+    search = clamp(search * sc.tile.z, texel.x, (persp ? 48.0 : 96.0) * texel.x);
     float a = 6.2831853 * shadow_noise();
     mat2 rot = mat2(cos(a), sin(a), -sin(a), cos(a));
     float blockers = 0.0;
@@ -183,12 +184,15 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, int k, ShadowCoord sc, int
     float w = persp ? size * (zr - zb) / zb / zr : size * (zr - zb);
     float radius = max(w * sc.tile.z / texel.x, 0.5);
     // 3. PCF of that width
-    return shadow_pcf(cmp, sc, min(radius, 64.0), taps);
+    return shadow_pcf(cmp, sc, min(radius, 128.0), taps);
 }
 
 float shadow_lookup(sampler2DShadow cmp, sampler2D raw, int k, int kind, int cube,
                     vec3 P, vec3 N) {
     ShadowCoord sc = shadow_coord(k, cube, P, N);
+    // outside a one-view buffer (a directional view fitted to the casters): lit
+    vec2 inside = step(vec2(0.0), sc.uv) * step(sc.uv, vec2(1.0));
+    if (cube == 0 && inside.x * inside.y == 0.0) return 1.0;
     int taps = int(u_shadow_params[k].w);
     float v = kind == 0 ? texture(cmp, vec3(sc.uv, sc.depth))
             : kind == 1 ? shadow_pcf(cmp, sc, u_shadow_size[k].x, taps)

@@ -104,6 +104,31 @@ class LightFrustum:
     light_vec: tuple[float, float, float]  # position, or direction towards the light
 
 
+def fit_bounds(light, casters, bounds):
+    """The caster bounds a directional light's view is fitted to: without floors.
+
+    A ``plane`` caster that faces the light with every other caster on its lit
+    side (a ground) can shadow nothing but what lies behind it, and itself never:
+    leaving it out of the fit spends the buffer's texels on the objects instead of
+    the whole ground. Ground points outside the fitted view are unshadowed
+    (shadow_map.glsl), which is exact: no caster is above them."""
+    if light.type != "directional" or len(casters) < 2:
+        return bounds
+    from .planar import homogeneous_light, receiver_plane
+
+    towards = homogeneous_light(light)[:3]
+    keep = []
+    for k, (d, b) in enumerate(zip(casters, bounds, strict=True)):
+        if d.obj.mesh == "plane":
+            p = receiver_plane(d.model)
+            others = [_corners(*o) for j, o in enumerate(bounds) if j != k]
+            lit_side = all((c @ p[:3] + p[3] >= -1e-6).all() for c in others)
+            if p[:3] @ towards > 0 and lit_side:
+                continue
+        keep.append(b)
+    return keep or bounds
+
+
 def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
     """The shadow views of a light, fitted to the casters' and receivers' bounds."""
     los = np.array([b[0] for b in casters + receivers])
@@ -127,9 +152,13 @@ def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
         hi = np.minimum(chi, rhi)[:2]
         if (hi <= lo).any():  # casters and receivers do not overlap: any small box
             lo, hi = clo[:2], chi[:2]
-        pad = (hi - lo).max() * 0.01 + 1e-4
-        lo, hi = lo - pad, hi + pad
         alo, ahi = extent([(los.min(0), his.max(0))])
+        # margin: 1 %, the filter kernel (up to 16 texels), and the penumbra of the
+        # sun's disc across the scene's depth (soft edges reach past the casters)
+        tan_half = math.tan(math.radians(light.angle) / 2)
+        span = float((hi - lo).max())
+        pad = span * (0.01 + 16.0 / size) + tan_half * float(ahi[2] - alo[2]) + 1e-4
+        lo, hi = lo - pad, hi + pad
         near, far = max(-ahi[2] - radius * 0.01, 1e-4), -alo[2] + radius * 0.01
         proj = orthographic(lo[0], hi[0], lo[1], hi[1], near, far)
         width = float(max(hi[0] - lo[0], hi[1] - lo[1]))
@@ -137,7 +166,6 @@ def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
             c = (lo + hi) / 2
             lo, hi = c - width / 2, c + width / 2
             proj = orthographic(lo[0], hi[0], lo[1], hi[1], near, far)
-        tan_half = math.tan(math.radians(light.angle) / 2)
         return LightFrustum(
             [ShadowView(view, proj, (0, 0, 1, 1), (0, 0, size, size))],
             False,
@@ -283,7 +311,8 @@ class ShadowMaps:
     def _render(self, light, key, casters, caster_bounds, receivers) -> ShadowMap:
         ctx = self.r.ctx
         sh = light.shadow
-        fr = light_frustum(light, sh.size, caster_bounds, receivers)
+        fit = fit_bounds(light, casters, caster_bounds)
+        fr = light_frustum(light, sh.size, fit, receivers)
         tex = ctx.depth_texture(fr.atlas)
         fbo = ctx.framebuffer(depth_attachment=tex)
         cmp = ctx.sampler(texture=tex, compare_func="<=", repeat_x=False, repeat_y=False)
