@@ -228,3 +228,18 @@ def test_directional_view_fits_the_objects_not_a_huge_ground(renderer):
     m = compare_visibility(vis, ref, ground_mask(renderer, s))
     assert m["iou"] >= 0.97, m
     assert m["false_shadow_rate"] <= 0.005, m
+
+
+def test_a_thin_slab_ground_is_left_out_of_the_fit_too(renderer):
+    from gloam.shadows.metrics import compare_visibility
+    from gloam.shadows.raytraced import visibility_from_renderer
+
+    s = reference({**SUN, "shadow": {"filter": "hard", "size": 1024}})
+    s.objects[0] = gloam.SceneObject(
+        name="ground", mesh="cube", position=(0, -0.005, 0), scale=(200, 0.01, 200)
+    )
+    vis = renderer.render_aovs(s, ["visibility"])["visibility1"]
+    ref = visibility_from_renderer(renderer, s, 1, samples=1)
+    pos = renderer.render_aovs(s, ["position"])["position"]
+    m = compare_visibility(vis, ref, np.abs(pos[..., 1]) < 1e-3)
+    assert m["iou"] >= 0.97, m

@@ -107,26 +107,45 @@ class LightFrustum:
 def fit_bounds(light, casters, bounds):
     """The caster bounds a directional light's view is fitted to: without floors.
 
-    A ``plane`` caster that faces the light with every other caster on its lit
-    side (a ground) can shadow nothing but what lies behind it, and itself never:
+    A flat caster (a ``plane``, or a box thin along an axis) that faces the light
+    with every other caster on its lit side (a ground) can shadow nothing but what
+    lies behind it, and itself never:
     leaving it out of the fit spends the buffer's texels on the objects instead of
     the whole ground. Ground points outside the fitted view are unshadowed
     (shadow_map.glsl), which is exact: no caster is above them."""
     if light.type != "directional" or len(casters) < 2:
         return bounds
-    from .planar import homogeneous_light, receiver_plane
+    from .planar import homogeneous_light
 
     towards = homogeneous_light(light)[:3]
     keep = []
     for k, (d, b) in enumerate(zip(casters, bounds, strict=True)):
-        if d.obj.mesh == "plane":
-            p = receiver_plane(d.model)
+        p = _floor_plane(d, b, towards)
+        if p is not None:
             others = [_corners(*o) for j, o in enumerate(bounds) if j != k]
-            lit_side = all((c @ p[:3] + p[3] >= -1e-6).all() for c in others)
-            if p[:3] @ towards > 0 and lit_side:
-                continue
+            if all((c @ p[:3] + p[3] >= -1e-6).all() for c in others):
+                continue  # every other caster is on its lit side: a floor
         keep.append(b)
     return keep or bounds
+
+
+def _floor_plane(draw, bounds, towards):
+    """The lit face's plane of a flat caster facing the light (a ``plane``
+    primitive, or anything whose world box is thin along an axis), else None."""
+    if draw.obj.mesh == "plane":
+        from .planar import receiver_plane
+
+        p = receiver_plane(draw.model)
+        return p if p[:3] @ towards > 0 else None
+    lo, hi = bounds
+    ext = hi - lo
+    a = int(np.argmin(ext))
+    if ext[a] > 1e-3 * ext.max() or abs(towards[a]) < 1e-6:
+        return None
+    n = np.zeros(3)
+    n[a] = 1.0 if towards[a] > 0 else -1.0
+    top = hi[a] if n[a] > 0 else lo[a]
+    return np.array([*n, -n[a] * top])
 
 
 def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
