@@ -273,8 +273,25 @@ def _render_to(scene, args, aovs, out) -> None:
 
     scene = apply_fog_override(scene, getattr(args, "fog", None))
     t0 = time.perf_counter()
+    traced = [
+        i
+        for i, light in enumerate(scene.lights)
+        if getattr(light, "shadow", None) is not None and light.shadow.technique == "raytraced"
+    ]
     with Renderer() as r:
+        if traced and not args.quiet:
+            from .progress import Progress
+
+            bar = Progress(100, "ray tracing shadows", unit="%")
+
+            def report(done: int, total: int) -> None:
+                pct = int(100 * done / max(total, 1))
+                if pct > bar.done:
+                    bar.update(pct - bar.done)
+
+            r.progress = report
         image = r.render(scene, width=args.width, height=args.height, samples=args.samples)
+        r.progress = None
         buffers = r.render_aovs(scene, aovs, width=args.width, height=args.height) if aovs else {}
     written = write_outputs(out, image, buffers)
     if not args.quiet:

@@ -34,8 +34,9 @@ class Progress:
             rate = self.done / max(now - self._t0, 1e-9)
             eta = (self.total - self.done) / rate if rate > 0 else 0.0
             extra = f", {note}" if note else ""
+            units = self.unit if self.unit == "%" else f"{self.unit}s"
             print(
-                f"gloam: {self.what}: {self.done}/{self.total} {self.unit}s, "
+                f"gloam: {self.what}: {self.done}/{self.total} {units}, "
                 f"{rate:.2f}/s, ETA {eta:.0f} s{extra}",
                 file=sys.stderr,
                 flush=True,

@@ -156,6 +156,8 @@ class Renderer:
         self._float_targets: dict[tuple, list] = {}  # AOV targets: [fbo, textures..., zbuf]
         #: counters a test or a benchmark can read (frames, draws, shadow_passes ...)
         self.stats: Counter = Counter()
+        #: optional callable(done, total) for long CPU work (ray-traced shadows)
+        self.progress = None
         self.max_texture_size = int(self.ctx.info["GL_MAX_TEXTURE_SIZE"])
         self.shadow_maps = ShadowMaps(self)
         self.screen_visibility = ScreenVisibility(self)

@@ -265,6 +265,7 @@ def visibility(
     samples: int = 256,
     seed: int = 0,
     bvh: SceneBVH | None = None,
+    progress=None,
 ) -> np.ndarray:
     """(H, W) float32 in [0, 1]: the fraction of ``scene.lights[light_index]`` that
     each pixel's surface point sees (1 = lit, 0 = umbra).
@@ -338,6 +339,8 @@ def visibility(
         origins = np.broadcast_to(o[:, None, :], (m, n, 3))
         hit = bvh.occluded(origins.reshape(-1, 3), dirs.reshape(-1, 3), tmax.reshape(-1))
         out[pixels[start : start + m]] = 1.0 - hit.reshape(m, n).mean(axis=1)
+        if progress is not None:  # callable(pixels done, pixels in all)
+            progress(start + m, len(pixels))
     return out.reshape(h, w)
 
 
@@ -351,11 +354,19 @@ def visibility_from_renderer(
     height: int | None = None,
     camera=None,
     bvh: SceneBVH | None = None,
+    progress=None,
 ) -> np.ndarray:
     """:func:`visibility` of the pixels of a view: renders the ``position`` and
     ``normal`` AOVs with ``renderer`` (``camera``, ``width``, ``height`` default to
     the scene's) and traces them. (H, W) float32, row 0 at the top."""
     aov = renderer.render_aovs(scene, ["position", "normal"], camera, width=width, height=height)
     return visibility(
-        scene, light_index, aov["position"], aov["normal"], samples=samples, seed=seed, bvh=bvh
+        scene,
+        light_index,
+        aov["position"],
+        aov["normal"],
+        samples=samples,
+        seed=seed,
+        bvh=bvh,
+        progress=progress,
     )

@@ -127,7 +127,16 @@ class ScreenVisibility:
             self._bvh = (signature, SceneBVH(scene))
         sh = scene.lights[index].shadow
         vis = visibility_from_renderer(
-            self.r, scene, index, sh.samples, sh.seed, w, h, camera, self._bvh[1]
+            self.r,
+            scene,
+            index,
+            sh.samples,
+            sh.seed,
+            w,
+            h,
+            camera,
+            self._bvh[1],
+            progress=getattr(self.r, "progress", None),
         )
         self.r.stats["raytraced_frames"] += 1
         return vis
