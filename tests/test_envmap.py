@@ -4,6 +4,8 @@ capture, conversions and errors."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from PIL import Image
@@ -428,3 +430,78 @@ def test_cli_convert_and_capture(tmp_path, assets):
     assert p.returncode == 2 and "not a cross" in p.stderr
     p = run("envmap", "capture", scene_file, "--at", "0,2", "-o", str(tmp_path / "o.png"))
     assert p.returncode == 2 and "--at" in p.stderr
+
+
+def _refract(d, n, eta):
+    c = -np.sum(d * n, axis=-1, keepdims=True)
+    k = 1 - eta**2 * (1 - c**2)
+    return eta * d + (eta * c - np.sqrt(np.maximum(k, 0))) * n
+
+
+@pytest.mark.parametrize("model", ["solid", "surface"])
+def test_refraction_through_a_glass_sphere_matches_the_optics(renderer, model):
+    """Each pixel of a glass sphere shows the environment where the refracted ray
+    goes: in through the front and, for "solid", out through the back (Snell's law
+    at both interfaces, computed here in numpy)."""
+    from gloam.colors import srgb_to_linear
+
+    from .conftest import pixel_rays
+
+    w, h = 121, 121
+    cam = {"position": [0, 0, 5], "target": [0, 0, 0], "fov": 30}
+    x = (np.arange(256) + 0.5) / 256
+    y = (np.arange(128) + 0.5) / 128
+    uu, vv = np.meshgrid(x, y)
+    coded = EnvImage("equirect", np.stack([uu, vv, np.zeros_like(uu)], -1).astype(np.float32))
+    import tempfile
+
+    from gloam.envmap.convert import write_hdr
+
+    with tempfile.TemporaryDirectory() as tmp:
+        write_hdr(Path(tmp) / "coded.hdr", coded.data)
+        s = scene(
+            render={"width": w, "height": h, "samples": 1},
+            camera=cam,
+            environment={"map": str(Path(tmp) / "coded.hdr"), "background": False},
+            lights=[],
+            objects=[
+                {
+                    "mesh": "sphere",
+                    "radius": 1,
+                    "segments": 256,
+                    "rings": 128,
+                    "material": {
+                        "refract": 1.0,
+                        "ior": 1.5,
+                        "refraction": model,
+                        "diffuse": [0, 0, 0],
+                        "specular": [0, 0, 0],
+                    },
+                }
+            ],
+        )
+        img = renderer.render(s).astype(float)
+    eye, dirs, _ = pixel_rays(cam, w, h)
+    b = dirs @ eye
+    disc = b * b - (eye @ eye - 1)
+    hit = disc > 0
+    t = -b - np.sqrt(np.maximum(disc, 0))
+    p = eye + t[..., None] * dirs
+    n = p / np.linalg.norm(p, axis=-1, keepdims=True)
+    t1 = _refract(dirs, n, 1 / 1.5)
+    if model == "solid":
+        b2 = np.sum(t1 * p, axis=-1)
+        t_out = -b2 + np.sqrt(np.maximum(b2 * b2 - (np.sum(p * p, -1) - 1), 0))
+        xo = p + t_out[..., None] * t1
+        t1 = _refract(t1, -xo, 1.5)
+    u, v = direction_to_equirect(t1.reshape(-1, 3))
+    u, v = u.reshape(h, w), v.reshape(h, w)
+    got = srgb_to_linear(img / 255.0)
+    r = np.hypot(*np.meshgrid(np.arange(w) - 60, np.arange(h) - 60))
+    inner = hit & (r < 0.6 * 60 / (5 * np.tan(np.radians(15))))  # away from the rim
+    du = np.abs(got[..., 0] - u)
+    du = np.minimum(du, 1 - du)[inner]
+    dv = np.abs(got[..., 1] - v)[inner]
+    assert inner.sum() > 300
+    assert np.median(du) < 0.01 and np.median(dv) < 0.01, (np.median(du), np.median(dv))
+    assert np.percentile(du, 95) < 0.03 and np.percentile(dv, 95) < 0.03

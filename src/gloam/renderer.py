@@ -50,6 +50,10 @@ AOV_NAMES = ("depth", "normal", "albedo", "position", "visibility")
 SHADINGS = ("blinn-phong", "bare")
 
 
+def obj_radius(obj) -> float:
+    return float(obj.radius if obj.radius is not None else 0.5)
+
+
 def _mat4(m: np.ndarray) -> bytes:
     return np.ascontiguousarray(m.T, dtype="f4").tobytes()  # GL is column-major
 
@@ -633,8 +637,24 @@ class Renderer:
             flags = (1 if m.fresnel else 0) | (
                 {"mix": 0, "multiply": 1, "add": 2}[m.env_blend] << 1
             )
+            if m.refraction == "solid":
+                flags |= 8
+            lo, hi = d.gpu.part.bounds()
+            corners = np.array(
+                [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])],
+                float,
+            )
+            world = corners @ d.model[:3, :3].T + d.model[:3, 3]
+            centre = d.model[:3, :3] @ ((lo + hi) / 2) + d.model[:3, 3]
+            if d.obj.mesh == "sphere":  # exact: the sphere itself
+                radius = float(
+                    np.linalg.norm(d.model[:3, :3] @ np.array([obj_radius(d.obj), 0, 0]))
+                )
+            else:
+                radius = float(np.linalg.norm(world - centre, axis=1).max())
             mat_u = {
                 **base[2],
+                "u_env_solid": (*map(float, centre), radius),
                 "u_env_material": (
                     float(m.reflect),
                     float(m.refract),

@@ -278,6 +278,11 @@ class Material(Model):
     refract: float = Field(0.0, ge=0.0, le=1.0, description="refraction of the environment")
     ior: float = Field(1.5, ge=1.0, le=5.0, description="index of refraction (refract, fresnel)")
     fresnel: bool = Field(False, description="Schlick Fresnel: reflection grows at grazing angles")
+    refraction: Literal["solid", "surface"] = Field(
+        "solid",
+        description="solid: in and out through the object (its bounding sphere); "
+        "surface: one interface (a thin shell)",
+    )
     roughness: float = Field(0.0, ge=0.0, le=1.0, description="glossy reflection by mip level")
     env: Literal["scene", "dynamic"] = Field(
         "scene", description="scene: the [environment] map; dynamic: captured every frame"

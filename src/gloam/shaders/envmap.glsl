@@ -37,16 +37,33 @@ vec3 env_sample(vec3 d_world, float lod) {
 
 #ifdef ENV_MATERIAL
 // The material's reflection and refraction (V: surface -> eye, N: shading normal):
-//   R = 2 (N.V) N - V (the lecture); T = refract(-V, N, 1 / ior)
+//   R = 2 (N.V) N - V (the lecture); T = refract(-V, N, 1 / ior), and with
+//   refraction = "solid" refracted again where it leaves (refract_solid)
 //   Fresnel (Schlick): F = F0 + (1 - F0)(1 - N.V)^5, F0 = ((ior - 1) / (ior + 1))^2
 //   kr = reflect (* F with fresnel), kt = refract (* (1 - F) with fresnel)
 //   mix:      c (1 - kr - kt) + kr E(R) + kt E(T)
 //   multiply: c (1 - kr - kt) + (kr E(R) + kt E(T)) * albedo   (tinted, like a metal)
 //   add:      c + kr E(R) + kt E(T)
 uniform vec4 u_env_material;   // reflect, refract, ior, roughness
-uniform int u_env_flags;       // bit 0: fresnel; bits 1-2: blend (0 mix, 1 multiply, 2 add)
+uniform int u_env_flags;       // bit 0: fresnel; bits 1-2: blend (0 mix, 1 multiply, 2 add);
+                               // bit 3: refraction through a solid (two interfaces)
+uniform vec4 u_env_solid;      // the object's bounding sphere: centre xyz, radius
 
-vec3 apply_envmap(vec3 c, vec3 albedo, vec3 N, vec3 V) {
+// Refraction through a solid object, approximated by its bounding sphere (exact
+// for a sphere): in at P along T1 = refract(-V, N, 1/ior), out where T1 leaves the
+// sphere, refracted again (or reflected inside at total internal reflection).
+vec3 refract_solid(vec3 P, vec3 T1, float ior) {
+    vec3 oc = P - u_env_solid.xyz;
+    float b = dot(T1, oc);
+    float cc = dot(oc, oc) - u_env_solid.w * u_env_solid.w;
+    float t = -b + sqrt(max(b * b - cc, 0.0));
+    vec3 X = P + T1 * t;
+    vec3 Nx = normalize(X - u_env_solid.xyz);          // outward at the exit
+    vec3 T2 = refract(T1, -Nx, ior);
+    return dot(T2, T2) == 0.0 ? reflect(T1, -Nx) : T2;
+}
+
+vec3 apply_envmap(vec3 c, vec3 albedo, vec3 N, vec3 V, vec3 P) {
     float ndv = clamp(dot(N, V), 0.0, 1.0);
     float kr = u_env_material.x;
     float kt = u_env_material.y;
@@ -64,6 +81,7 @@ vec3 apply_envmap(vec3 c, vec3 albedo, vec3 N, vec3 V) {
     if (kt > 0.0) {
         vec3 T = refract(-V, N, 1.0 / ior);
         if (dot(T, T) == 0.0) T = R;   // total internal reflection
+        else if ((u_env_flags & 8) != 0) T = refract_solid(P, T, ior);
         e += kt * env_sample(T, lod);
     }
     int blend = (u_env_flags >> 1) & 3;

@@ -35,7 +35,7 @@ void main() {
     vec3 V = u_ortho ? -u_view_dir : normalize(u_eye - v_world);
     vec3 color = shade_blinn_phong(s, v_world, V);
 #ifdef ENV_MATERIAL
-    color = apply_envmap(color, s.albedo, s.normal, V);   // reflection / refraction
+    color = apply_envmap(color, s.albedo, s.normal, V, v_world);   // reflection / refraction
 #endif
 #ifdef USE_FOG
     color = apply_fog(color, v_world, v_view_depth);   // c = f c_surface + (1 - f) c_fog
