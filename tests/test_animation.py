@@ -176,3 +176,28 @@ def test_render_displays_inline(renderer):
     assert png.startswith(b"\x89PNG")
     s = reference(POINT)
     assert np.array_equal(gloam.render(s, width=32, height=24), img)  # a Python scene works too
+
+
+def test_folder_output_renders_again_when_the_scene_changed(tmp_path):
+    folder = tmp_path / "frames"
+    scene_file = tmp_path / "t.toml"
+    text = open(TURNTABLE).read()
+    scene_file.write_text(text)
+    args = [
+        "animate",
+        str(scene_file),
+        "-o",
+        f"{folder}/",
+        "--frames",
+        "3",
+        "--width",
+        "48",
+        "--height",
+        "32",
+    ]
+    assert run(*args, "-q").returncode == 0
+    scene_file.write_text(text.replace("intensity = 30", "intensity = 5"))
+    p = run(*args)
+    assert p.returncode == 0 and "3 frames, 3 rendered" in p.stdout
+    p = run(*args)
+    assert "3 frames, 0 rendered" in p.stdout  # unchanged now: all kept

@@ -164,3 +164,13 @@ def test_api_size_errors(renderer):
         renderer.render(s, width=-5, height=10)
     with pytest.raises(gloam.GloamError, match="at least 1"):
         renderer.render(s, width=0, height=10)
+
+
+def test_unvalidated_camera_copy_is_a_gloam_error(renderer):
+    import gloam
+
+    s = gloam.Scene()
+    bad = s.camera.model_copy(update={"position": (0, 0.5, 0), "target": (0, 0.5, 0)})
+    with pytest.raises(gloam.SceneError, match="camera: position and target must differ"):
+        renderer.render(s, bad, width=8, height=8)
+    assert renderer.render_aovs(s, "depth", width=8, height=8)["depth"].shape == (8, 8)

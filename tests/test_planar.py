@@ -164,3 +164,38 @@ def test_planar_and_raytraced_together_with_a_map(renderer):
     mask = ground_mask(renderer, s)
     for key in ("visibility1", "visibility2", "visibility3"):
         assert (out[key][mask] < 0.5).mean() > 0.01, key
+
+
+def test_each_screen_light_keeps_its_own_shadow(renderer):
+    """Two planar lights and a ray-traced one share the screen texture: each
+    light's visibility must be what it is alone (a colour-mask slip once wrote a
+    planar shadow into every channel)."""
+    lights = [
+        {"type": "directional", "direction": [1, -2, 1], "shadow": PLANAR},
+        {"type": "directional", "direction": [-1, -2, 1], "shadow": PLANAR},
+        {**POINT, "position": [0, 3, 3], "shadow": {"technique": "raytraced"}},
+    ]
+    both = reference(lights[0])
+    both.lights = [both.lights[0]] + [
+        gloam.scene_from_dict(
+            {"lights": [x], "objects": [{"name": "ground", "mesh": "plane"}]}
+        ).lights[0]
+        for x in lights
+    ]
+    together = renderer.render_aovs(both, ["visibility"])
+    for k in range(3):
+        alone = both.model_copy(deep=True)
+        for j in range(3):
+            if j != k:
+                alone.lights[1 + j].shadow = None
+        single = renderer.render_aovs(alone, ["visibility"])[f"visibility{k + 1}"]
+        assert np.array_equal(together[f"visibility{k + 1}"], single), k
+
+
+def test_a_flipped_double_sided_receiver_still_receives(renderer):
+    s = reference({**SUN, "shadow": PLANAR})
+    s.objects[0].rotation = (180.0, 0.0, 0.0)  # its front now faces down
+    vis = renderer.render_aovs(s, ["visibility"])["visibility1"]
+    ref = visibility_from_renderer(renderer, s, 1, samples=1)
+    m = compare_visibility(vis, ref, ground_mask(renderer, s))
+    assert m["iou"] >= 0.97, m

@@ -105,6 +105,34 @@ def check_output(out: str) -> tuple[Path, str]:
     return p, "video"
 
 
+MANIFEST = ".gloam-animate.json"
+
+
+def _same_job(folder: Path, scene: Scene, *settings) -> bool:
+    """Whether the folder's frames were made from this scene with these settings
+    (a manifest the folder keeps); if not, the manifest is replaced and every
+    frame is rendered again."""
+    import hashlib
+    import json
+
+    from .images import _atomic_write
+
+    key = hashlib.sha1(
+        json.dumps(
+            [scene.model_dump(mode="json"), [str(x) for x in settings]], sort_keys=True
+        ).encode()
+    ).hexdigest()
+    manifest = folder / MANIFEST
+    try:
+        same = json.loads(manifest.read_text())["scene"] == key
+    except (OSError, ValueError, KeyError, TypeError):
+        same = False
+    if not same:
+        text = json.dumps({"scene": key}) + "\n"
+        _atomic_write(manifest, lambda tmp: Path(tmp).write_text(text))
+    return same
+
+
 def _size_of(png: Path) -> tuple[int, int] | None:
     from PIL import Image
 
@@ -152,13 +180,15 @@ def animate(
         from .scene import Animation
 
         scene = scene.model_copy(update={"animation": Animation(frames=n, fps=rate)})
+    resume = True
     if kind == "folder":
         path.mkdir(exist_ok=True)
+        resume = _same_job(path, scene, n, rate, orbit, width, height, samples)
     images: list[np.ndarray] = []
     rendered = 0
     t0 = time.perf_counter()
     for k in range(n):
-        if kind == "folder" and frame_path(path, k).exists():
+        if kind == "folder" and resume and frame_path(path, k).exists():
             if _size_of(frame_path(path, k)) == _frame_size(scene, width, height):
                 if progress:
                     progress.update(1, "kept")

@@ -31,6 +31,10 @@ def _aov_list(text: str) -> list[str]:
             raise argparse.ArgumentTypeError(
                 f"unknown AOV {n!r} (expected a comma list of: {', '.join(AOV_NAMES)})"
             )
+    if not names:
+        raise argparse.ArgumentTypeError(
+            f"expected a comma list of AOVs ({', '.join(AOV_NAMES)}), got nothing"
+        )
     return names
 
 

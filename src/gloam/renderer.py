@@ -19,6 +19,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydantic import ValidationError
 
 from . import camera as cam
 from .colors import srgb_to_linear
@@ -48,6 +49,16 @@ KIND_INDEX = {
 GL_SRGB8_ALPHA8 = 0x8C43
 AOV_NAMES = ("depth", "normal", "albedo", "position", "visibility")
 SHADINGS = ("blinn-phong", "bare")
+
+
+def _checked_camera(camera: Camera) -> Camera:
+    """The camera validated again (``model_copy(update=...)`` skips validation)."""
+    from .scene_file import format_validation_error
+
+    try:
+        return Camera.model_validate(camera.model_dump())
+    except ValidationError as exc:
+        raise SceneError(format_validation_error(exc, "camera")) from None
 
 
 def obj_radius(obj) -> float:
@@ -461,14 +472,15 @@ class Renderer:
         w = int(scene.render.width if width is None else width)
         h = int(scene.render.height if height is None else height)
         s = int(scene.render.samples if samples is None else samples)
+        src = scene.source
         if w < 1 or h < 1 or s < 1:
-            raise GloamError(f"image size {w}x{h} with {s} samples: each must be at least 1")
+            raise GloamError(f"{src}: image size {w}x{h} with {s} samples: each must be at least 1")
         limit = self.max_texture_size
         if w > limit or h > limit:
-            raise GloamError(f"image size {w}x{h} exceeds this GL's maximum of {limit}")
+            raise GloamError(f"{src}: image size {w}x{h} exceeds this GL's maximum of {limit}")
         if s > self.ctx.max_samples:
             raise GloamError(
-                f"render.samples: {s} exceeds this GL's maximum of {self.ctx.max_samples}"
+                f"{src}: render.samples: {s} exceeds this GL's maximum of {self.ctx.max_samples}"
             )
         return w, h, s
 
@@ -491,7 +503,7 @@ class Renderer:
             raise GloamError(f"shading: expected one of {', '.join(SHADINGS)}, got {shading!r}")
         self._activate()
         w, h, s = self._settings(scene, width, height, samples)
-        camera = camera or scene.camera
+        camera = _checked_camera(camera or scene.camera)
         draws = self.draws(scene)
         ctx = self.ctx
         view = cam.view_matrix(camera)
@@ -677,7 +689,9 @@ class Renderer:
         (volumetric.frag); returns the uniforms the lit pass composites it with."""
         fog = scene.fog
         ctx = self.ctx
-        lw, lh = max(1, round(w * fog.resolution)), max(1, round(h * fog.resolution))
+        # at least 160 pixels across (a small image marched at a quarter would be blocky)
+        res = max(float(fog.resolution), min(1.0, 160.0 / w))
+        lw, lh = max(1, round(w * res)), max(1, round(h * res))
         far = float(fog.max_distance or camera.far)
         # 1. distance to the surface along each ray (the sky: far)
         fbo, dist_tex = self._float_target(lw, lh, 1)
@@ -802,6 +816,8 @@ class Renderer:
         ``position`` (H, W, 3) world position (nan where no surface),
         ``visibility`` -> one ``visibilityN`` (H, W) array in [0, 1] per non-ambient
         light N (its index in ``scene.lights``), 1 where no surface is."""
+        if isinstance(names, str):
+            names = [names]
         unknown = [n for n in names if n not in AOV_NAMES]
         if unknown:
             raise GloamError(f"unknown AOV {unknown[0]!r} (expected: {', '.join(AOV_NAMES)})")

@@ -58,8 +58,12 @@ def output_paths(out: Path, to: str) -> list[Path]:
 
 
 def check_output(out, to: str) -> Path:
-    p = check_output_path(out, OUTPUT_FORMATS)
-    return p
+    """The output path, checked before any work; for "cube" a name without a
+    suffix means PNG faces (``OUT_px.png`` ...)."""
+    p = Path(out)
+    if to == "cube" and not p.suffix:
+        p = p.with_suffix(".png")
+    return check_output_path(p, OUTPUT_FORMATS)
 
 
 def write_env(env: EnvImage, out: Path, to: str) -> list[Path]:

@@ -56,6 +56,13 @@ class ScreenState:
         return bits
 
 
+def _on_lit_side(draw, plane) -> bool:
+    """Whether any corner of the draw's world box is on the plane's front side."""
+    from .maps import _corners, world_bounds
+
+    return bool((_corners(*world_bounds(draw)) @ plane[:3] + plane[3] > 1e-9).any())
+
+
 class ScreenVisibility:
     """The renderer's screen visibility texture(s) and the passes that fill them."""
 
@@ -147,15 +154,19 @@ class ScreenVisibility:
         receivers = [d for d in draws if d.obj.name == c.receiver]
         if not receivers:  # the receiver is hidden: nothing reads the channel
             return
-        plane = receiver_plane(receivers[0].model)
+        rec = receivers[0]
+        plane = receiver_plane(rec.model)
         lv = homogeneous_light(light)
-        if float(plane @ lv) <= 0.0:
+        if float(plane @ lv) <= 0.0 and rec.obj.material.double_sided:
+            plane = -plane  # a double-sided receiver lit from its back: that side receives
+        casters = [d for d in draws if d.obj.cast_shadows and d.obj.name != c.receiver]
+        if float(plane @ lv) <= 0.0 or not any(_on_lit_side(d, plane) for d in casters):
             key = f"{c.light_index}:{c.receiver}:{plane.round(6)}:{lv.round(6)}"
             if key not in self._warned:
                 self._warned.add(key)
                 log.warning(
-                    "%s: lights[%d] is behind the planar receiver %r: it casts no planar "
-                    "shadow there",
+                    "%s: lights[%d] is behind the planar receiver %r (no caster between "
+                    "them): it casts no planar shadow there",
                     scene.source,
                     c.light_index,
                     c.receiver,
@@ -163,24 +174,24 @@ class ScreenVisibility:
             return
         matrix = planar_shadow_matrix(plane, lv)
         prog = self.r.programs.get("planar_shadow.vert", "planar_shadow.frag")
+        # the channel's mask first: moderngl applies a framebuffer's colour mask in use()
+        fbo.color_mask = tuple(k == c.channel for k in range(4))
         fbo.use()
         ctx.viewport = (0, 0, w, h)
         ctx.enable_only(0)
         ctx.enable_direct(GL_CLIP_DISTANCE0)
         ctx.enable_direct(GL_CLIP_DISTANCE1)
-        fbo.color_mask = tuple(k == c.channel for k in range(4))
         s = self.r.set_uniform
         s(prog, "u_view", view)
         s(prog, "u_proj", proj)
         s(prog, "u_planar_matrix", matrix)
         s(prog, "u_plane", tuple(map(float, plane)))
         s(prog, "u_shadow_value", float(1.0 - light.shadow.darkness))
-        for d in draws:
-            if not d.obj.cast_shadows or d.obj.name == c.receiver:
-                continue
+        for d in casters:
             s(prog, "u_model", d.model)
             d.gpu.vao(ctx, prog).render()
         fbo.color_mask = (True, True, True, True)
+        fbo.use()
         ctx.disable_direct(GL_CLIP_DISTANCE0)
         ctx.disable_direct(GL_CLIP_DISTANCE1)
         self.r.stats["planar_passes"] += 1
