@@ -22,20 +22,37 @@ def _positive(text: str) -> int:
     return value
 
 
-def _aov_list(text: str) -> list[str]:
+def _name_list(what: str, choices):
+    """An argparse type: a comma list of names, each one of ``choices()`` (a
+    callable, so the modules that define them load only when they are needed)."""
+
+    def parse(text: str) -> list[str]:
+        allowed = choices()
+        names = [n.strip() for n in text.split(",") if n.strip()]
+        for n in names:
+            if n not in allowed:
+                raise argparse.ArgumentTypeError(
+                    f"unknown {what} {n!r} (expected a comma list of: {', '.join(allowed)})"
+                )
+        if not names:
+            raise argparse.ArgumentTypeError(
+                f"expected a comma list of {what}s ({', '.join(allowed)}), got nothing"
+            )
+        return names
+
+    return parse
+
+
+def _aov_names() -> tuple[str, ...]:
     from .renderer import AOV_NAMES
 
-    names = [n.strip() for n in text.split(",") if n.strip()]
-    for n in names:
-        if n not in AOV_NAMES:
-            raise argparse.ArgumentTypeError(
-                f"unknown AOV {n!r} (expected a comma list of: {', '.join(AOV_NAMES)})"
-            )
-    if not names:
-        raise argparse.ArgumentTypeError(
-            f"expected a comma list of AOVs ({', '.join(AOV_NAMES)}), got nothing"
-        )
-    return names
+    return AOV_NAMES
+
+
+def _techniques() -> tuple[str, ...]:
+    from .compare import TECHNIQUES
+
+    return TECHNIQUES
 
 
 class _Parser(argparse.ArgumentParser):
@@ -62,7 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
     _frame_options(r)
     r.add_argument(
         "--aov",
-        type=_aov_list,
+        type=_name_list("AOV", _aov_names),
         default=[],
         metavar="NAMES",
         help="also write buffers: comma list of depth, normal, albedo, position, visibility "
@@ -121,7 +138,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("-o", "--output", required=True, help="contact sheet image (.png, ...)")
     c.add_argument(
         "--techniques",
-        type=_technique_list,
+        type=_name_list("technique", _techniques),
         default=None,
         metavar="LIST",
         help="comma list of planar, hard, pcf, pcss, raytraced (default: all)",
@@ -209,20 +226,6 @@ def _point(text: str) -> tuple[float, float, float]:
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected X,Y,Z (three numbers), got {text!r}") from None
     return (x, y, z)
-
-
-def _technique_list(text: str) -> list[str]:
-    from .compare import TECHNIQUES
-
-    names = [n.strip() for n in text.split(",") if n.strip()]
-    for n in names:
-        if n not in TECHNIQUES:
-            raise argparse.ArgumentTypeError(
-                f"unknown technique {n!r} (expected a comma list of: {', '.join(TECHNIQUES)})"
-            )
-    if not names:
-        raise argparse.ArgumentTypeError("expected at least one technique")
-    return names
 
 
 def _frame_options(p: argparse.ArgumentParser) -> None:

@@ -26,6 +26,7 @@ import numpy as np
 
 from .errors import GloamError
 from .scene import Scene, Shadow
+from .shadows.metrics import compare_visibility
 
 TECHNIQUES = ("planar", "hard", "pcf", "pcss", "raytraced")
 
@@ -204,8 +205,6 @@ def compare(
         ms = _median_ms(lambda s=s: renderer.render(s, **kw), n)
         image = renderer.render(s, **kw)
         vis = renderer.render_aovs(s, ["visibility"], **kw)[key]
-        from .shadows.metrics import compare_visibility
-
         metrics = compare_visibility(vis, ref_vis, mask)
         diff = difference_image(vis, ref_vis)
         diff[~mask] = (0, 0, 0)  # not judged

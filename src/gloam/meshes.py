@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +36,14 @@ class MeshPart:
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         return self.positions.min(axis=0), self.positions.max(axis=0)
+
+    @cached_property
+    def bounding_sphere(self) -> tuple[np.ndarray, float]:
+        """(centre, radius) in object space: the box's centre and the farthest
+        vertex from it (exact for the sphere primitive)."""
+        lo, hi = self.bounds()
+        centre = (lo.astype(np.float64) + hi) / 2
+        return centre, float(np.linalg.norm(self.positions - centre, axis=1).max())
 
 
 def _part(pos, nrm, uv, idx) -> MeshPart:

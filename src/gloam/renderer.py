@@ -32,6 +32,7 @@ from .meshes import MeshPart, load_mesh_file, primitive
 from .scene import PRIMITIVES, Camera, Scene, SceneObject, world_matrices
 from .shaderlib import ProgramCache
 from .shadows.maps import ShadowMaps, caster_signature
+from .shadows.planar import homogeneous_light
 from .shadows.screen import ScreenState, ScreenVisibility
 from .transforms import normal_matrix
 
@@ -59,10 +60,6 @@ def _checked_camera(camera: Camera) -> Camera:
         return Camera.model_validate(camera.model_dump())
     except ValidationError as exc:
         raise SceneError(format_validation_error(exc, "camera")) from None
-
-
-def obj_radius(obj) -> float:
-    return float(obj.radius if obj.radius is not None else 0.5)
 
 
 def _mat4(m: np.ndarray) -> bytes:
@@ -442,13 +439,10 @@ class Renderer:
             if light.type == "ambient":
                 ambient += rgb
                 continue
-            if light.type == "directional":
-                d = -np.asarray(light.direction, float)
-                pos.append((*(d / np.linalg.norm(d)), 0.0))
-                atten.append((1.0, 0.0, 0.0))
-            else:
-                pos.append((*light.position, 1.0))
-                atten.append(tuple(light.attenuation))
+            pos.append(tuple(map(float, homogeneous_light(light))))  # w = 0: a direction
+            atten.append(
+                (1.0, 0.0, 0.0) if light.type == "directional" else tuple(light.attenuation)
+            )
             if light.type == "spot":
                 spot.append((*light.axis(), math.cos(math.radians(light.outer))))
                 inner.append(math.cos(math.radians(light.inner)))
@@ -565,7 +559,7 @@ class Renderer:
                 self._set(prog, "u_fog_enabled", bool(d.obj.fog))
             self._draw_object(prog, d)
         if skybox is not None or (sky_fogged and not flat_fog_sky):
-            self._background(fog_defines if sky_fogged else {}, frame, bg, w, h, skybox)
+            self._background(fog_defines if sky_fogged else {}, frame, bg, skybox)
         if target.resolve is not target.fbo:
             ctx.copy_framebuffer(target.resolve, target.fbo)
         data = target.resolve.read(components=3, alignment=1)
@@ -590,7 +584,7 @@ class Renderer:
             vao = self._empty_vaos[prog.glo] = self.ctx.vertex_array(prog, [])
         vao.render(vertices=3)
 
-    def _background(self, fog_defines, frame, bg, w, h, skybox=None) -> None:
+    def _background(self, fog_defines, frame, bg, skybox=None) -> None:
         """The sky (the environment map as a skybox, or the background colour) seen
         through the fog: drawn after the geometry at the far plane with a <= depth
         test, so only pixels no surface covers shade it."""
@@ -604,7 +598,6 @@ class Renderer:
             self._bind_env(prog, *skybox[1:])
         self._set(prog, "u_fog_enabled", True)
         self._set(prog, "u_background", tuple(map(float, bg)))
-        self._set(prog, "u_viewport", (float(w), float(h)))
         ctx = self.ctx
         ctx.disable(ctx.CULL_FACE)
         ctx.depth_func = "<="
@@ -630,11 +623,12 @@ class Renderer:
             m = d.obj.material
             if m.reflect <= 0 and m.refract <= 0:
                 continue
+            c_obj, r_obj = d.gpu.part.bounding_sphere
+            centre = d.model[:3, :3] @ c_obj + d.model[:3, 3]
+            radius = r_obj * float(np.linalg.norm(d.model[:3, :3], ord=2))  # largest scale
             if m.env == "dynamic":
                 i = index[id(d.obj)]
                 key = (i, id(d.gpu))
-                lo, hi = d.gpu.part.bounds()
-                centre = d.model[:3, :3] @ ((lo + hi) / 2) + d.model[:3, 3]
                 size = scene.environment.dynamic_size if scene.environment else 256
                 g = self.env.dynamic(key, scene, centre, size, exclude=i)
                 u = {
@@ -651,19 +645,6 @@ class Renderer:
             )
             if m.refraction == "solid":
                 flags |= 8
-            lo, hi = d.gpu.part.bounds()
-            corners = np.array(
-                [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])],
-                float,
-            )
-            world = corners @ d.model[:3, :3].T + d.model[:3, 3]
-            centre = d.model[:3, :3] @ ((lo + hi) / 2) + d.model[:3, 3]
-            if d.obj.mesh == "sphere":  # exact: the sphere itself
-                radius = float(
-                    np.linalg.norm(d.model[:3, :3] @ np.array([obj_radius(d.obj), 0, 0]))
-                )
-            else:
-                radius = float(np.linalg.norm(world - centre, axis=1).max())
             mat_u = {
                 **base[2],
                 "u_env_solid": (*map(float, centre), radius),

@@ -296,8 +296,7 @@ class ShadowMaps:
                 f"got {len(lights)}"
             )
         casters = [d for d in draws if d.obj.cast_shadows]
-        receivers = [world_bounds(d) for d in draws if d.obj.receive_shadows]
-        caster_bounds = [world_bounds(d) for d in casters]
+        caster_bounds = receivers = None  # world boxes: only when a buffer is re-rendered
         if signature is None:
             signature = caster_signature(casters)
         out = []
@@ -315,8 +314,11 @@ class ShadowMaps:
             cached = self.maps.setdefault(i, {})
             m = cached.pop(key, None)
             if m is None:
-                if not caster_bounds:
+                if not casters:
                     continue
+                if caster_bounds is None:
+                    caster_bounds = [world_bounds(d) for d in casters]
+                    receivers = [world_bounds(d) for d in draws if d.obj.receive_shadows]
                 m = self._render(light, key, casters, caster_bounds, receivers)
             cached[key] = m  # most recent last
             while len(cached) > MAPS_PER_LIGHT:  # the least recently used goes
