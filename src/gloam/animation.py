@@ -99,10 +99,9 @@ def check_output(out: str) -> tuple[Path, str]:
             f"{p}: unsupported animation output {p.suffix or '(none)'!r} "
             f"(expected .mp4, .gif or a folder ending in /)"
         )
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise OutputError(f"{p}: output folder {parent} does not exist")
-    return p, "video"
+    from .images import check_output_path
+
+    return check_output_path(p, dict.fromkeys(VIDEO_SUFFIXES, "video")), "video"
 
 
 MANIFEST = ".gloam-animate.json"
