@@ -1,5 +1,5 @@
 """Environment mapping on the reference scene at 1280x720, samples = 1: the ball
-made a mirror and a cube-map skybox (Humus, from ../shared/assets) against the
+made a mirror and a cube-map skybox (Humus, examples/assets/cubemap) against the
 same scene without environment mapping; then the cost of a dynamic capture
 (env = "dynamic": six renders of the scene) per frame at 256 and 512 faces.
 
@@ -15,7 +15,7 @@ from bench_frame import REFERENCE, median_ms
 
 import gloam
 
-HUMUS = Path(__file__).resolve().parents[2] / "shared" / "assets" / "cubemap" / "humus"
+HUMUS = Path(__file__).resolve().parents[1] / "examples" / "assets" / "cubemap" / "humus"
 
 
 def main() -> None:

@@ -12,7 +12,9 @@ import gloam
 from gloam.colors import linear_to_srgb, srgb_to_linear
 
 REPO = Path(__file__).resolve().parents[1]
-ASSETS = REPO.parent / "shared" / "assets"
+# third-party meshes, textures and environment maps shipped with the repository
+# (sources and licences in examples/assets/SOURCES.md)
+ASSETS = REPO / "examples" / "assets"
 
 
 @pytest.fixture(scope="session")
@@ -24,8 +26,6 @@ def renderer():
 
 @pytest.fixture(scope="session")
 def assets() -> Path:
-    if not ASSETS.is_dir():
-        pytest.skip(f"shared assets not found at {ASSETS}")
     return ASSETS
 
 

@@ -1,4 +1,4 @@
-"""Real third-party files from ../shared/assets load and render."""
+"""Real third-party files from examples/assets (see its SOURCES.md) load and render."""
 
 from __future__ import annotations
 
@@ -43,8 +43,9 @@ def test_gltf_binary_with_embedded_texture(renderer, assets):
 def test_gltf_without_texture_and_obj_without_normals(renderer, assets):
     img = render_mesh(renderer, assets / "meshes" / "suzanne" / "suzanne.glb")
     assert (img.max(-1) > 10).mean() > 0.1
-    teapot = render_mesh(renderer, assets / "meshes" / "teapot" / "teapot.obj", scale=0.01)
-    assert (teapot.max(-1) > 10).mean() > 0.05
+    # spot's OBJ has no vn lines: gloam computes the normals (no texture bound here)
+    cow = render_mesh(renderer, assets / "meshes" / "spot" / "spot_triangulated.obj")
+    assert (cow.max(-1) > 10).mean() > 0.05
 
 
 def test_flat_and_smooth_normals_differ(renderer, assets):

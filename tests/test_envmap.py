@@ -339,7 +339,7 @@ def test_hdr_round_trip(tmp_path, renderer):
     assert (np.abs(back - img) <= img.max(axis=-1, keepdims=True) / 128).all()
 
 
-def test_reads_the_shared_hdr(assets):
+def test_reads_the_vendored_hdr(assets):
     env = load_env(str(assets / "env" / "rooitou_park_1k.hdr"))
     assert env.kind == "equirect" and env.hdr and env.data.max() > 1000
 

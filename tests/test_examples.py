@@ -21,7 +21,7 @@ from PIL import Image
 
 import gloam
 
-from .conftest import ASSETS, REPO
+from .conftest import REPO
 
 GOLDEN = Path(__file__).parent / "golden"
 EXAMPLES = sorted((REPO / "examples").rglob("*.toml"))
@@ -33,8 +33,6 @@ def _name(path: Path) -> str:
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=_name)
 def test_example_matches_its_screenshot(renderer, path, tmp_path):
-    if "shared/assets" in path.read_text() and not ASSETS.is_dir():
-        pytest.skip("needs ../shared/assets")
     scene = gloam.load_scene(path)
     img = np.asarray(renderer.render(scene, width=160, height=90, samples=1))
     golden = GOLDEN / f"{_name(path)}.png"
