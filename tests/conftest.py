@@ -70,3 +70,45 @@ def scene_from_dict_at(toml_text: str, base_dir: Path) -> gloam.Scene:
     from gloam.scene_file import tomllib
 
     return gloam.scene_from_dict(tomllib.loads(toml_text), source="<doc>", base_dir=base_dir)
+
+
+# --- run policy: golden regeneration on request only, no unexpected skips ---------------
+
+ALLOWED_SKIPS = Path(__file__).parent / "allowed_skips.txt"
+
+
+def pytest_addoption(parser):
+    parser.addoption(
+        "--regenerate-goldens",
+        action="store_true",
+        help="rewrite tests/golden/*.png from this run's renders; the tests that do fail",
+    )
+
+
+def allowed_skip_reasons() -> list[str]:
+    """The skip reasons CI accepts (one substring a line; # comments)."""
+    lines = ALLOWED_SKIPS.read_text().splitlines() if ALLOWED_SKIPS.is_file() else []
+    return [s.strip() for s in lines if s.strip() and not s.lstrip().startswith("#")]
+
+
+_skips: list[tuple[str, str]] = []
+
+
+def pytest_runtest_logreport(report):
+    if report.skipped and not hasattr(report, "wasxfail"):
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)
+        _skips.append((report.nodeid, reason))
+
+
+def pytest_sessionfinish(session, exitstatus):
+    allowed = allowed_skip_reasons()
+    bad = [(n, r) for n, r in _skips if not any(a in r for a in allowed)]
+    if bad:
+        tr = session.config.pluginmanager.get_plugin("terminalreporter")
+        if tr is not None:
+            tr.write_line(
+                f"{len(bad)} test(s) skipped for a reason not in {ALLOWED_SKIPS.name}:", red=True
+            )
+            for nodeid, reason in bad:
+                tr.write_line(f"  {nodeid}: {reason}", red=True)
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED

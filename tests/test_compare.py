@@ -44,7 +44,9 @@ def test_compare_table_prints_each_technique(tmp_path, capsys):
 def test_compare_measures_a_bad_technique_as_bad(renderer):
     """The metrics can fail: a shadow map biased far too much misses most of the shadow."""
     s = reference({**POINT, "shadow": {"bias": 0.2}})
-    good = compare(renderer, reference(POINT), ["hard"], frames=1, reference_samples=1)
+    good = compare(
+        renderer, reference(POINT), ["hard"], light_index=1, frames=1, reference_samples=1
+    )
     bad = compare(renderer, s, ["hard"], frames=1, reference_samples=1)
     assert good.results[0].metrics["iou"] > 0.95
     assert bad.results[0].metrics["iou"] < 0.5
@@ -55,7 +57,7 @@ def test_compare_measures_a_bad_technique_as_bad(renderer):
 def test_planar_without_a_plane_is_reported_not_fatal(renderer):
     s = reference(POINT)
     s.objects[0] = gloam.SceneObject(name="ground", mesh="cube", scale=(10, 0.01, 10))
-    r = compare(renderer, s, ["planar", "hard"], frames=1, reference_samples=1)
+    r = compare(renderer, s, ["planar", "hard"], light_index=1, frames=1, reference_samples=1)
     assert r.results[0].metrics is None and "no plane" in r.results[0].note
     assert r.results[1].metrics is not None
     assert "no plane" in r.table()

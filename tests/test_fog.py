@@ -127,6 +127,11 @@ def test_fog_models_match_the_formula(renderer, fog, distance):
 
 
 def test_radial_and_planar_agree_at_the_centre_and_differ_at_the_edges(renderer):
+    """Planar (|z_eye|) and radial distance are equal on the optical axis and
+    differ by 1 / cos(angle to the axis) off it. Tolerance: each image is within
+    one 8-bit step of its formula (half a step of rounding plus at most half a
+    step of GPU float error, as test_fog_models_match_the_formula checks), so
+    their difference is within two steps of the predicted difference."""
     fog = {"mode": "exp", "density": 0.15}
     radial = renderer.render(flat_scene({**fog, "distance": "radial"})).astype(float)
     planar = renderer.render(flat_scene({**fog, "distance": "planar"})).astype(float)
@@ -137,11 +142,18 @@ def test_radial_and_planar_agree_at_the_centre_and_differ_at_the_edges(renderer)
         gf.fog_factor(zr, "exp", density=0.15)
     )
     diff = planar - radial
-    row = H - 5  # near the bottom: the ground close to the camera
-    assert abs(diff[row, W // 2]).max() <= 1.0  # at the centre column they agree
-    assert np.abs(diff[row, 0]).max() >= 3.0  # at the edge radial is foggier
+    tol = 2.0
+    # the four pixels around the axis: half a pixel off it, they agree (< 0.01 step)
+    centre = (slice(H // 2 - 1, H // 2 + 1), slice(W // 2 - 1, W // 2 + 1))
+    assert np.abs(predicted[centre]).max() < 0.01
+    assert np.abs(diff[centre]).max() <= tol
+    # near the bottom corners, 40 degrees off the axis, radial is foggier by more
+    # than the tolerance: the test tells the two apart
+    row = H - 5
+    assert predicted[row, 0].min() > tol
+    assert diff[row, 0].min() > 0 and diff[row, 0].max() >= predicted[row, 0].max() - tol
     on = np.isfinite(zr)
-    assert np.abs(diff - predicted)[on].max() <= 2.0  # by the predicted amount
+    assert np.abs(diff - predicted)[on].max() <= tol  # by the predicted amount everywhere
 
 
 @pytest.mark.parametrize("mode", ["linear", "exp", "exp2"])

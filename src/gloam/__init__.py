@@ -7,7 +7,15 @@
 
 from __future__ import annotations
 
-from .errors import GloamError, GLUnavailableError, OutputError, SceneError, ShaderCompileError
+from .errors import (
+    GloamError,
+    GloamWarning,
+    GLUnavailableError,
+    OutputError,
+    SceneError,
+    ShaderCompileError,
+)
+from .images import save_image
 from .renderer import Renderer
 from .scene import (
     AmbientLight,
@@ -21,7 +29,7 @@ from .scene import (
     SceneObject,
     SpotLight,
 )
-from .scene_file import load_scene, scene_from_dict
+from .scene_file import load_scene, save_scene, scene_from_dict
 
 __version__ = "0.1.0"
 
@@ -44,6 +52,7 @@ __all__ = [
     "Fog",
     "GLUnavailableError",
     "GloamError",
+    "GloamWarning",
     "Material",
     "OutputError",
     "PointLight",
@@ -56,5 +65,7 @@ __all__ = [
     "SpotLight",
     "load_scene",
     "render",
+    "save_image",
+    "save_scene",
     "scene_from_dict",
 ]

@@ -167,7 +167,7 @@ def animate(
     {"frames", "rendered", "seconds", "path"}."""
     import time
 
-    from .images import _atomic_write, write_image
+    from .images import write_image
 
     path, kind = check_output(out)
     anim = scene.animation
@@ -181,64 +181,169 @@ def animate(
         scene = scene.model_copy(update={"animation": Animation(frames=n, fps=rate)})
     resume = True
     if kind == "folder":
-        path.mkdir(exist_ok=True)
+        try:
+            path.mkdir(exist_ok=True)
+        except OSError as exc:
+            raise OutputError(f"{path}: cannot create the folder ({exc.strerror})") from None
         resume = _same_job(path, scene, n, rate, orbit, width, height, samples)
-    images: list[np.ndarray] = []
+    elif path.suffix.lower() == ".mp4":
+        w, h = _frame_size(scene, width, height)
+        if w % 2 or h % 2:  # before any frame is rendered
+            raise GloamError(f"{path}: MP4 needs an even width and height, got {w}x{h}")
     rendered = 0
     t0 = time.perf_counter()
-    for k in range(n):
-        if kind == "folder" and resume and frame_path(path, k).exists():
-            if _size_of(frame_path(path, k)) == _frame_size(scene, width, height):
-                if progress:
-                    progress.update(1, "kept")
-                continue  # rendered by an earlier run: resume after it
-        s = scene_at(scene, k / rate, orbit)
-        img = renderer.render(s, width=width, height=height, samples=samples)
-        rendered += 1
-        if kind == "folder":
-            write_image(frame_path(path, k), img)
-        else:
-            images.append(np.asarray(img))
-        if progress:
-            progress.update(1)
-    if kind == "video":
-        if path.suffix.lower() == ".gif":
+    with _VideoSink(path, rate) if kind == "video" else _NoSink() as sink:
+        for k in range(n):
+            if kind == "folder" and resume and frame_path(path, k).exists():
+                if _size_of(frame_path(path, k)) == _frame_size(scene, width, height):
+                    if progress:
+                        progress.update(1, "kept")
+                    continue  # rendered by an earlier run: resume after it
+            s = scene_at(scene, k / rate, orbit)
+            img = renderer.render(s, width=width, height=height, samples=samples)
+            rendered += 1
+            if kind == "folder":
+                write_image(frame_path(path, k), img)
+            else:
+                sink.add(np.asarray(img))
+            if progress:
+                progress.update(1)
+    return {"frames": n, "rendered": rendered, "seconds": time.perf_counter() - t0, "path": path}
+
+
+class _NoSink:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        pass
+
+
+class _VideoSink:
+    """Frames streamed to a video file as they are rendered (memory flat in the
+    number of frames), written under a temporary name and renamed when complete.
+
+    MP4: H.264 through imageio-ffmpeg, frame by frame. GIF: each frame goes to a
+    temporary PNG; at the end one global 256-colour palette is chosen from a
+    sample of every frame's pixels and each frame is mapped to it with
+    Floyd-Steinberg dithering (per-frame palettes without dithering band smooth
+    shading)."""
+
+    def __init__(self, path: Path, fps: float) -> None:
+        import tempfile
+
+        self.path, self.fps = path, fps
+        self.gif = path.suffix.lower() == ".gif"
+        fd, self.tmp = tempfile.mkstemp(
+            prefix=f".{path.name[:64]}.", suffix=".tmp", dir=path.parent
+        )
+        import os
+
+        os.close(fd)
+        self.writer = None
+        self.frames: list[Path] = []
+        self.folder = tempfile.mkdtemp(prefix=".gloam-gif-", dir=path.parent) if self.gif else None
+
+    def __enter__(self) -> _VideoSink:
+        return self
+
+    def add(self, img: np.ndarray) -> None:
+        if self.gif:
             from PIL import Image
 
-            first, *rest = [Image.fromarray(im) for im in images]
-            _atomic_write(
-                path,
-                lambda tmp: first.save(
-                    tmp,
-                    "GIF",
-                    save_all=True,
-                    append_images=rest,
-                    duration=round(1000 / rate),
-                    loop=0,
-                ),
-            )
-        else:
-            h, w = images[0].shape[:2]
-            if w % 2 or h % 2:
-                raise GloamError(f"{path}: MP4 needs an even width and height, got {w}x{h}")
+            f = Path(self.folder) / f"{len(self.frames):06d}.png"
+            Image.fromarray(img).save(f, compress_level=1)
+            self.frames.append(f)
+            return
+        if self.writer is None:
             import imageio_ffmpeg
 
-            def save(tmp: str) -> None:
-                writer = imageio_ffmpeg.write_frames(
-                    tmp,
-                    (w, h),
-                    fps=rate,
-                    codec="libx264",
-                    quality=8,
-                    pix_fmt_in="rgb24",
-                    pix_fmt_out="yuv420p",
-                    macro_block_size=1,
-                    output_params=["-f", "mp4"],
-                )
-                writer.send(None)
-                for im in images:
-                    writer.send(np.ascontiguousarray(im).tobytes())
-                writer.close()
+            h, w = img.shape[:2]
+            self.writer = imageio_ffmpeg.write_frames(
+                self.tmp,
+                (w, h),
+                fps=self.fps,
+                codec="libx264",
+                quality=8,
+                pix_fmt_in="rgb24",
+                pix_fmt_out="yuv420p",
+                macro_block_size=1,
+                output_params=["-f", "mp4"],
+            )
+            self.writer.send(None)
+        self.writer.send(np.ascontiguousarray(img).tobytes())
 
-            _atomic_write(path, save)
-    return {"frames": n, "rendered": rendered, "seconds": time.perf_counter() - t0, "path": path}
+    def __exit__(self, exc_type, exc, tb) -> None:
+        import os
+        import shutil
+
+        from .images import _umask
+
+        try:
+            if exc_type is None:
+                if self.gif:
+                    self._write_gif()
+                elif self.writer is not None:
+                    self.writer.close()
+                    self.writer = None
+                os.chmod(self.tmp, 0o666 & ~_umask())
+                os.replace(self.tmp, self.path)
+        finally:
+            if self.writer is not None:
+                try:
+                    self.writer.close()
+                except Exception:  # noqa: BLE001 - ffmpeg already gone: the file is dropped
+                    pass
+            if os.path.exists(self.tmp):
+                os.unlink(self.tmp)
+            if self.folder:
+                shutil.rmtree(self.folder, ignore_errors=True)
+
+    def _write_gif(self) -> None:
+        from PIL import Image
+
+        if not self.frames:
+            return
+        # the palette: median cut over the colours of up to ~1 M pixels sampled
+        # from every frame
+        samples = []
+        with Image.open(self.frames[0]) as first:
+            w, h = first.size
+        step = max(1, int(np.sqrt(w * h * len(self.frames) / 1_000_000)) + 1)
+        for f in self.frames:
+            with Image.open(f) as im:
+                samples.append(np.asarray(im.convert("RGB"))[::step, ::step].reshape(-1, 3))
+        # each colour once (at 6 bits a channel), so that large flat areas (the sky,
+        # the ground) do not take the palette from small gradients (a shaded ball),
+        # plus as many pixels again as they come, so that frequent colours (greys
+        # across a floor) get close entries and the dither does not tint them
+        pixels = np.concatenate(samples)
+        unique = np.unique(pixels >> 2, axis=0) << 2 | 2
+        stride = max(1, len(pixels) // max(len(unique), 1))
+        pool = np.concatenate([unique, pixels[::stride]])
+        side = int(np.ceil(np.sqrt(len(pool))))
+        canvas = np.zeros((side * side, 3), np.uint8)
+        canvas[: len(pool)] = pool
+        canvas[len(pool) :] = pool[0]
+        palette = Image.fromarray(canvas.reshape(side, side, 3)).quantize(
+            256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE
+        )
+
+        def mapped():
+            for f in self.frames:
+                with Image.open(f) as im:
+                    yield im.convert("RGB").quantize(
+                        palette=palette, dither=Image.Dither.FLOYDSTEINBERG
+                    )
+
+        frames = mapped()
+        head = next(frames)
+        head.save(
+            self.tmp,
+            "GIF",
+            save_all=True,
+            append_images=frames,
+            duration=round(1000 / self.fps),
+            loop=0,
+            optimize=False,
+        )

@@ -110,6 +110,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="scripted key presses, one per frame, e.g. 'p t p quit' (testing, demos)",
     )
     v.add_argument("--frames", type=_positive, help="quit after this many frames")
+    v.add_argument(
+        "-q", "--quiet", action="store_true", help="no messages on reload and screenshots"
+    )
 
     a = sub.add_parser("animate", help="render a scene's animation to a video or PNG frames")
     a.add_argument("scene", help="scene file (TOML) with an optional [animation] table")
@@ -176,9 +179,11 @@ def build_parser() -> argparse.ArgumentParser:
     fh.add_argument("--method", choices=("sobel", "central"), default="sobel")
     fh.add_argument(
         "--green",
-        choices=("+y", "-y"),
+        type=_green,
         default="+y",
-        help="+y: OpenGL / glTF (default); -y: DirectX",
+        metavar="opengl|directx",
+        help="the green channel's convention: opengl (green up, as glTF; the default) or "
+        "directx (green down); also +y / -y, written --green=-y",
     )
     fh.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
 
@@ -216,8 +221,23 @@ def build_parser() -> argparse.ArgumentParser:
     cap.add_argument("--size", type=_positive, default=256, help="cube-face size (default 256)")
     cap.add_argument("-q", "--quiet", action="store_true")
 
-    sub.add_parser("info", help="print the OpenGL renderer, version and limits")
+    i = sub.add_parser("info", help="print the OpenGL renderer, version and limits")
+    i.add_argument(
+        "-q", "--quiet", action="store_true", help="print nothing: exit 0 if OpenGL works, else 2"
+    )
     return p
+
+
+def _green(text: str) -> str:
+    """``--green``: opengl | directx (or +y | -y) -> the material's +y / -y."""
+    from .scene import NORMAL_GREEN_ALIASES
+
+    value = NORMAL_GREEN_ALIASES.get(text.strip().lower())
+    if value is None:
+        raise argparse.ArgumentTypeError(
+            f"expected opengl or directx (or +y / -y, as --green=-y), got {text!r}"
+        )
+    return value
 
 
 def _point(text: str) -> tuple[float, float, float]:
@@ -334,6 +354,7 @@ def cmd_view(args) -> int:
         args.screenshots,
         args.keys.split() or None,
         args.frames,
+        args.quiet,
     )
 
 
@@ -421,7 +442,8 @@ def cmd_normalmap(args) -> int:
     write_image(out, encode_normals(normals, args.green))
     if not args.quiet:
         h, w = height.shape
-        print(f"wrote {out} ({w}x{h}, strength {args.strength}, green {args.green})")
+        green = "opengl" if args.green == "+y" else "directx"
+        print(f"wrote {out} ({w}x{h}, strength {args.strength}, green {green})")
     return 0
 
 
@@ -434,7 +456,7 @@ def cmd_envmap(args) -> int:
     t0 = time.perf_counter()
     with Renderer() as r:
         if args.tool == "convert":
-            env = load_env(args.input, args.layout, where=args.input)
+            env = load_env(args.input, args.layout)
         else:
             from .progress import Progress
             from .scene_file import load_scene
@@ -460,15 +482,48 @@ def cmd_info(args) -> int:
         info = gl_info(ctx)
     finally:
         ctx.release()
+    if args.quiet:
+        return 0
     width = max(len(k) for k in info)
     for key, value in info.items():
         print(f"{key.replace('_', ' '):<{width}}  {value}")
     return 0
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """gloam's warnings on the command line: one line, no source location."""
+    from .errors import GloamWarning
+
+    if not issubclass(category, GloamWarning):
+        return _default_showwarning(message, category, filename, lineno, file, line)
+    print(f"gloam: warning: {message}", file=file or sys.stderr)
+
+
+_default_showwarning = None
+
+
+def _quiet_broken_pipe() -> int:
+    """stdout's reader went away (``gloam info | head -1``): stop quietly. Later
+    writes, including the interpreter's final flush, go to /dev/null."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
+    import warnings
+
+    global _default_showwarning
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except BrokenPipeError:  # --help into head
+        return _quiet_broken_pipe()
     handler = {
         "render": cmd_render,
         "demo": cmd_demo,
@@ -479,8 +534,15 @@ def main(argv: list[str] | None = None) -> int:
         "envmap": cmd_envmap,
         "info": cmd_info,
     }[args.command]
+    if _default_showwarning is None:
+        _default_showwarning = warnings.showwarning
+    warnings.showwarning = _show_warning
     try:
-        return handler(args)
+        rc = handler(args)
+        sys.stdout.flush()  # inside the try: a closed pipe is reported here
+        return rc
+    except BrokenPipeError:
+        return _quiet_broken_pipe()
     except GloamError as exc:
         print(f"gloam: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -490,6 +552,8 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("gloam: interrupted", file=sys.stderr)
         return 130
+    finally:
+        warnings.showwarning = _default_showwarning
 
 
 if __name__ == "__main__":  # pragma: no cover

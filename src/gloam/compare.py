@@ -86,8 +86,8 @@ class Comparison:
 
 
 def pick_light(scene: Scene, index: int | None) -> int:
-    """The light to compare: ``index``, else the first with a shadow, else the first
-    non-ambient light."""
+    """The light to compare: ``index`` (any non-ambient light), else the first
+    with a shadow; an error when no light has one."""
     lit = [i for i, light in enumerate(scene.lights) if light.type != "ambient"]
     if index is not None:
         if index not in lit:
@@ -100,8 +100,17 @@ def pick_light(scene: Scene, index: int | None) -> int:
     if shadowed:
         return shadowed[0]
     if not lit:
-        raise GloamError(f"{scene.source}: the scene has no light that casts shadows")
-    return lit[0]
+        raise GloamError(f"{scene.source}: the scene has no light that could cast shadows")
+
+    def label(i: int) -> str:
+        light = scene.lights[i]
+        return f"{i} ({light.type}{f' {light.name!r}' if light.name else ''})"
+
+    names = ", ".join(label(i) for i in lit)
+    raise GloamError(
+        f"{scene.source}: no light has a shadow table, so there is no shadow to compare; "
+        f"give one a `shadow = {{ ... }}` or pick one with --light (lights: {names})"
+    )
 
 
 def planar_receiver(scene: Scene, light_index: int) -> str | None:

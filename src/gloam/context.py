@@ -19,6 +19,20 @@ def default_backend() -> str:
     return os.environ.get("GLOAM_BACKEND", "egl")
 
 
+def _separate_shader_cache() -> None:
+    """Mesa 22's llvmpipe keys its on-disk shader cache on the CPU but not on
+    ``LP_NATIVE_VECTOR_WIDTH``: code compiled for 256-bit vectors, loaded by a
+    process running with 128, corrupts the heap (seen as "double free" aborts).
+    A process that sets the width gets a cache folder of its own, unless it
+    chose one (``MESA_SHADER_CACHE_DIR``). Must run before the first context."""
+    width = os.environ.get("LP_NATIVE_VECTOR_WIDTH")
+    if not width or "MESA_SHADER_CACHE_DIR" in os.environ:
+        return
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    safe = "".join(c for c in width if c.isalnum())[:16]
+    os.environ["MESA_SHADER_CACHE_DIR"] = os.path.join(base, f"mesa_shader_cache_lpvw{safe}")
+
+
 def create_context(backend: str | None = None):
     """A standalone moderngl context, OpenGL 3.3 core or newer."""
     try:
@@ -28,6 +42,7 @@ def create_context(backend: str | None = None):
             f"moderngl is not importable ({exc}): pip install moderngl"
         ) from None
     backend = backend or default_backend()
+    _separate_shader_cache()
     kwargs = {"standalone": True, "require": REQUIRED_GL}
     if backend != "x11":
         kwargs["backend"] = backend

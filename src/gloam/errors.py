@@ -24,3 +24,16 @@ class ShaderCompileError(RuntimeError):
     """A GLSL program failed to compile or link: a bug in gloam, not user input.
 
     The message carries the failing source lines with context."""
+
+
+class GloamWarning(UserWarning):
+    """Something in the input is likely a mistake, but gloam can still render it
+    (a scene without lights, a camera inside an object). Shown once per message;
+    the CLI prints it as one ``gloam: warning: ...`` line on stderr."""
+
+
+def warn(message: str) -> None:
+    """Issue a :class:`GloamWarning` (shown once per distinct message)."""
+    import warnings
+
+    warnings.warn(message, GloamWarning, stacklevel=3)

@@ -22,17 +22,22 @@ IMAGE_FORMATS = {
 }
 
 
-def read_image_rgba8(path) -> np.ndarray:
-    """An 8-bit RGBA array (row 0 = top) from an image file; GloamError if unreadable."""
+def read_image_rgba8(path, where: str = "") -> np.ndarray:
+    """An 8-bit RGBA array (row 0 = top) from an image file; GloamError if unreadable.
+    ``where`` ("scene.toml: objects[2].material.texture") starts the message."""
     from PIL import Image, UnidentifiedImageError
 
+    prefix = f"{where}: " if where else ""
     try:
         with Image.open(path) as im:
             return np.asarray(im.convert("RGBA"))
     except FileNotFoundError:
-        raise GloamError(f"{path}: image file not found") from None
-    except (UnidentifiedImageError, OSError) as exc:
-        raise GloamError(f"{path}: not a readable image ({exc})") from None
+        raise GloamError(f"{prefix}{path}: image file not found") from None
+    except IsADirectoryError:
+        raise GloamError(f"{prefix}{path}: is a folder, not an image file") from None
+    except (UnidentifiedImageError, OSError, ValueError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise GloamError(f"{prefix}{path}: not a readable image ({reason})") from None
 
 
 def check_output_path(path: str | os.PathLike, formats=IMAGE_FORMATS) -> Path:
@@ -46,7 +51,21 @@ def check_output_path(path: str | os.PathLike, formats=IMAGE_FORMATS) -> Path:
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise OutputError(f"{p}: output folder {parent} does not exist")
+    if p.is_dir():
+        raise OutputError(f"{p}: is a folder, not a file name")
+    check_writable(p)
     return p
+
+
+def check_writable(path: Path) -> None:
+    """Fail before rendering when no file can be made next to ``path`` (a
+    read-only folder, /proc, a full disk): try the temporary file a write uses."""
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name[:64]}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot write there ({exc.strerror or exc})") from None
+    os.close(fd)
+    os.unlink(tmp)
 
 
 def _umask() -> int:
@@ -56,16 +75,33 @@ def _umask() -> int:
 
 
 def _atomic_write(path: Path, write) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    """``write(tmp)`` to a temporary name in the destination folder, then rename:
+    readers never see a partial file. An OS error is an :class:`OutputError`."""
+    path = Path(path)
+    try:
+        fd, tmp = tempfile.mkstemp(
+            prefix=f".{path.name[:64]}.", suffix=".tmp", dir=path.parent or "."
+        )
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot write there ({exc.strerror or exc})") from None
     os.close(fd)
     try:
         write(tmp)
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
         os.replace(tmp, path)
+    except OSError as exc:
+        _unlink_quietly(tmp)
+        raise OutputError(f"{path}: cannot write ({exc.strerror or exc})") from None
     except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+        _unlink_quietly(tmp)
         raise
+
+
+def _unlink_quietly(path: str) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
 
 
 def write_image(path, image: np.ndarray) -> Path:
@@ -90,17 +126,142 @@ def write_npy(path, array: np.ndarray) -> Path:
 
 
 class RenderedImage(np.ndarray):
-    """An (H, W, 3) uint8 image that Jupyter shows inline (``_repr_png_``); in
-    every other respect a numpy array."""
+    """The (H, W, 3|4) uint8 image a render returns: a numpy array that Jupyter
+    shows inline (``_repr_png_``). Only that image displays: arithmetic,
+    reductions, indexing and conversions give plain ``numpy.ndarray`` results
+    (``img.mean()``, ``img / 255.0`` and ``img[10:20]`` are numbers and arrays,
+    not pictures)."""
 
-    def _repr_png_(self) -> bytes:
+    _rendered = False  # set by :meth:`of` only: views made any other way do not display
+
+    @classmethod
+    def of(cls, image: np.ndarray) -> RenderedImage:
+        """``image`` (a render's result) as a displayable RenderedImage."""
+        out = np.ascontiguousarray(image).view(cls)
+        out._rendered = True
+        return out
+
+    def __array_wrap__(self, array, context=None, return_scalar=False):
+        out = np.asarray(array).view(np.ndarray)
+        return out[()] if return_scalar else out
+
+    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+        plain = tuple(np.asarray(x) if isinstance(x, RenderedImage) else x for x in inputs)
+        if "out" in kwargs:
+            kwargs["out"] = tuple(
+                np.asarray(x) if isinstance(x, RenderedImage) else x for x in kwargs["out"]
+            )
+        return getattr(ufunc, method)(*plain, **kwargs)
+
+    def __array_function__(self, func, types, args, kwargs):
+        def plain(x):
+            if isinstance(x, RenderedImage):
+                return x.view(np.ndarray)
+            if isinstance(x, (list, tuple)):
+                return type(x)(plain(v) for v in x)
+            return x
+
+        return func(*plain(args), **{k: plain(v) for k, v in kwargs.items()})
+
+    def __getitem__(self, key):
+        return self.view(np.ndarray)[key]
+
+    def astype(self, *args, **kwargs):
+        return self.view(np.ndarray).astype(*args, **kwargs)
+
+    def copy(self, *args, **kwargs):
+        return self.view(np.ndarray).copy(*args, **kwargs)
+
+    def reshape(self, *args, **kwargs):
+        return self.view(np.ndarray).reshape(*args, **kwargs)
+
+    def transpose(self, *axes):
+        return self.view(np.ndarray).transpose(*axes)
+
+    @property
+    def T(self) -> np.ndarray:  # noqa: N802 - numpy's name
+        return self.view(np.ndarray).T
+
+    def ravel(self, *args, **kwargs):
+        return self.view(np.ndarray).ravel(*args, **kwargs)
+
+    def squeeze(self, *args, **kwargs):
+        return self.view(np.ndarray).squeeze(*args, **kwargs)
+
+    def flatten(self, *args, **kwargs):
+        return self.view(np.ndarray).flatten(*args, **kwargs)
+
+    def _repr_png_(self) -> bytes | None:
         import io
 
         from PIL import Image
 
-        a = np.asarray(self)
-        if a.dtype != np.uint8:
-            a = np.clip(a, 0, 255).astype(np.uint8)
+        a = np.asarray(self).view(np.ndarray)
+        if not self._rendered or a.dtype != np.uint8 or a.ndim != 3 or a.shape[2] not in (3, 4):
+            return None  # not an image (a view made some other way): shown as an array
         buf = io.BytesIO()
         Image.fromarray(np.ascontiguousarray(a)).save(buf, "PNG")
         return buf.getvalue()
+
+
+#: float image formats of :func:`save_image` (the AOVs, HDR renders)
+FLOAT_FORMATS = {".exr": "OpenEXR", ".hdr": "Radiance RGBE", ".npy": "numpy"}
+
+
+def save_image(image, path) -> Path:
+    """Write an image, atomically (a temporary name, then a rename).
+
+    - uint8 arrays (H, W), (H, W, 3) or (H, W, 4), row 0 at the top (what
+      :func:`gloam.render` returns): ``.png``, ``.jpg``/``.jpeg``, ``.bmp``,
+      ``.tif``/``.tiff``;
+    - float arrays (an AOV such as depth, normals, visibility, or linear HDR
+      colour), (H, W) or (H, W, 3|4): ``.exr`` (32-bit float, lossless; needs the
+      ``OpenEXR`` package: ``pip install 'gloam[exr]'``), ``.hdr`` (Radiance RGBE,
+      linear RGB, negative values clipped) or ``.npy`` (exact).
+
+    Returns the path written. Raises :class:`gloam.OutputError` for an unknown
+    format, a folder that does not exist, or an array the format cannot hold."""
+    a = np.asarray(image)
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if a.ndim not in (2, 3) or (a.ndim == 3 and a.shape[2] not in (1, 3, 4)) or a.size == 0:
+        raise OutputError(f"{p}: expected an (H, W), (H, W, 3) or (H, W, 4) array, got {a.shape}")
+    if suffix in FLOAT_FORMATS:
+        return _save_float(np.asarray(a, dtype=np.float32), p, suffix)
+    if suffix in IMAGE_FORMATS:
+        if a.dtype != np.uint8:
+            raise OutputError(
+                f"{p}: {suffix} holds 8-bit images; got {a.dtype} (convert with "
+                "gloam.colors.linear_to_srgb8, or save floats as .exr, .hdr or .npy)"
+            )
+        return write_image(p, a[..., 0] if a.ndim == 3 and a.shape[2] == 1 else a)
+    known = sorted([*IMAGE_FORMATS, *FLOAT_FORMATS])
+    raise OutputError(
+        f"{p}: unsupported image format {suffix or '(none)'!r} (expected {', '.join(known)})"
+    )
+
+
+def _save_float(a: np.ndarray, p: Path, suffix: str) -> Path:
+    check_output_path(p, FLOAT_FORMATS)
+    if suffix == ".npy":
+        return write_npy(p, a)
+    if suffix == ".hdr":
+        if a.ndim != 3 or a.shape[2] < 3:
+            a = np.repeat(a.reshape(a.shape[0], a.shape[1], 1), 3, axis=2)
+        from .envmap.convert import write_hdr
+
+        return write_hdr(p, a[..., :3])
+    try:
+        import OpenEXR
+    except ImportError:
+        raise OutputError(
+            f"{p}: writing .exr needs the OpenEXR package: pip install 'gloam[exr]' "
+            "(or save as .hdr or .npy)"
+        ) from None
+    if a.ndim == 2 or a.shape[2] == 1:
+        channels = {"Y": np.ascontiguousarray(a.reshape(a.shape[0], a.shape[1]))}
+    else:
+        channels = {"RGBA" if a.shape[2] == 4 else "RGB": np.ascontiguousarray(a)}
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+    _atomic_write(p, lambda tmp: OpenEXR.File(header, channels).write(tmp))
+    return p

@@ -29,6 +29,8 @@ class MeshPart:
     tangents: np.ndarray | None = None  # (N, 4) xyz unit, w handedness (file or generated)
     #: the file's tangent-space normal map (H, W, 3) uint8, linear
     normal_texture: np.ndarray | None = field(default=None, repr=False)
+    #: per-vertex colours (N, 4) float32, linear RGB and alpha (trimesh's vertex colours)
+    colors: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def triangle_count(self) -> int:
@@ -231,6 +233,7 @@ def flatten(part: MeshPart) -> MeshPart:
         uvs=None if part.uvs is None else np.ascontiguousarray(part.uvs[idx]),
         diffuse_linear=part.diffuse_linear,
         texture=part.texture,
+        colors=None if part.colors is None else np.ascontiguousarray(part.colors[idx]),
     )
     return out
 
@@ -250,12 +253,43 @@ def load_mesh_file(path: Path, smooth: bool = True, where: str = "") -> list[Mes
             f"{prefix}{path}: unsupported mesh format {path.suffix or '(none)'!r} "
             f"(expected one of {', '.join(MESH_SUFFIXES)})"
         )
+    if Path(path).is_dir():
+        raise SceneError(f"{prefix}{path} is a folder, not a mesh file")
     if not Path(path).is_file():
         raise SceneError(f"{prefix}file not found: {path}")
+    kind = path.suffix.lower().lstrip(".").upper()
     try:
         loaded = trimesh.load(str(path), process=False, maintain_order=True)
+    except IndexError:  # a face naming a vertex the file does not have
+        raise SceneError(
+            f"{prefix}{path}: not a valid {kind} file (a face refers to a vertex that "
+            "does not exist)"
+        ) from None
     except Exception as exc:  # trimesh raises many types for bad files
-        raise SceneError(f"{prefix}{path}: cannot load mesh: {exc}") from None
+        reason = str(exc).splitlines()[0][:200] if str(exc) else type(exc).__name__
+        raise SceneError(f"{prefix}{path}: not a valid {kind} file ({reason})") from None
+    file_tangents = []
+    if path.suffix.lower() in (".gltf", ".glb"):
+        from .normalmap import gltf_tangents
+
+        file_tangents = gltf_tangents(path)
+    return parts_from_trimesh(loaded, smooth, f"{prefix}{path}", f"{kind} file", file_tangents)
+
+
+def is_trimesh(value) -> bool:
+    """A ``trimesh.Trimesh`` or ``trimesh.Scene`` (without importing trimesh)."""
+    t = type(value)
+    return t.__module__.split(".")[0] == "trimesh" and t.__name__ in ("Trimesh", "Scene")
+
+
+def parts_from_trimesh(
+    loaded, smooth: bool = True, where: str = "mesh", kind: str = "mesh", file_tangents=()
+) -> list[MeshPart]:
+    """MeshParts of a ``trimesh.Trimesh`` or ``trimesh.Scene`` (node transforms
+    applied), with their visuals: UVs and texture, material colour, or vertex /
+    face colours."""
+    import trimesh
+
     items: list[tuple[object, np.ndarray]] = []
     if isinstance(loaded, trimesh.Scene):
         for node in loaded.graph.nodes_geometry:
@@ -265,15 +299,65 @@ def load_mesh_file(path: Path, smooth: bool = True, where: str = "") -> list[Mes
                 items.append((geom, np.asarray(transform, dtype=np.float64)))
     elif isinstance(loaded, trimesh.Trimesh):
         items.append((loaded, np.eye(4)))
-    file_tangents = []
-    if path.suffix.lower() in (".gltf", ".glb"):
-        from .normalmap import gltf_tangents
-
-        file_tangents = gltf_tangents(path)
+    for m, t in items:
+        faces = np.asarray(m.faces)
+        if len(faces) and (faces.min() < 0 or faces.max() >= len(m.vertices)):
+            raise SceneError(
+                f"{where}: not a valid {kind} (a face refers to vertex "
+                f"{int(faces.max()) + 1}, there are {len(m.vertices)})"
+            )
+        if not np.isfinite(np.asarray(m.vertices, dtype=np.float64)).all():
+            raise SceneError(f"{where}: not a valid {kind} (a vertex is not a finite number)")
+        if not np.isfinite(t).all() or abs(np.linalg.det(t[:3, :3])) < 1e-30:
+            raise SceneError(f"{where}: not a valid {kind} (a node's transform is singular)")
     parts = [_from_trimesh(m, t, smooth, file_tangents) for m, t in items if len(m.faces)]
     if not parts:
-        raise SceneError(f"{prefix}{path}: the file contains no triangles")
+        raise SceneError(f"{where}: the {kind} contains no triangles")
     return parts
+
+
+def object_parts(scene, index: int, obj) -> list[MeshPart]:
+    """The mesh parts of ``scene.objects[index]``: a primitive, a file, or a trimesh
+    object given from Python (in object space; see :func:`fit_matrix`)."""
+    from .scene import PRIMITIVES
+
+    where = f"{scene.source}: objects[{index}].mesh"
+    if is_trimesh(obj.mesh):
+        return parts_from_trimesh(obj.mesh, obj.smooth, where, f"trimesh.{type(obj.mesh).__name__}")
+    if obj.mesh in PRIMITIVES:
+        params = {k: getattr(obj, k) for k in PRIMITIVES[obj.mesh]}
+        return [primitive(obj.mesh, **params)]
+    return load_mesh_file(scene.resolve(obj.mesh), obj.smooth, where)
+
+
+def mesh_key(scene, obj) -> tuple:
+    """What identifies an object's mesh data (a cache key): the primitive and its
+    sizes, the resolved file, or a trimesh object's content (geometry and visuals)."""
+    from .scene import PRIMITIVES
+
+    m = obj.mesh
+    if is_trimesh(m):
+        geoms = [m] if type(m).__name__ == "Trimesh" else list(m.geometry.values())
+        return ("trimesh", hash(m), tuple(hash(g.visual) for g in geoms), obj.smooth)
+    if m in PRIMITIVES:
+        return ("primitive", m, tuple(sorted((k, getattr(obj, k)) for k in PRIMITIVES[m])))
+    return ("file", str(scene.resolve(m)), obj.smooth)
+
+
+def fit_matrix(parts: list[MeshPart], fit: float | None) -> np.ndarray:
+    """``fit = SIZE``: the object-space 4x4 that scales the mesh so its bounding
+    box's largest side is SIZE and moves it so that box stands on y = 0, centred
+    on the object's origin in x and z (identity without fit)."""
+    if fit is None:
+        return np.eye(4)
+    lo = np.min([p.bounds()[0] for p in parts], axis=0).astype(np.float64)
+    hi = np.max([p.bounds()[1] for p in parts], axis=0).astype(np.float64)
+    extent = float((hi - lo).max())
+    s = fit / extent if extent > 0 else 1.0
+    m = np.eye(4)
+    m[:3, :3] *= s
+    m[:3, 3] = -s * np.array([(lo[0] + hi[0]) / 2, lo[1], (lo[2] + hi[2]) / 2])
+    return m
 
 
 def _from_trimesh(mesh, transform: np.ndarray, smooth: bool, file_tangents=()) -> MeshPart:
@@ -301,6 +385,13 @@ def _from_trimesh(mesh, transform: np.ndarray, smooth: bool, file_tangents=()) -
         if not smooth:
             part = flatten(part)
     part.diffuse_linear, part.texture = diffuse, texture
+    colors = _vertex_colors(visual, len(pos), len(idx))
+    if colors is not None:
+        if colors.shape[0] == len(idx):  # per face: every triangle its own vertices
+            face_colors = colors
+            part = flatten(part) if not had_normals else _unshare(part)
+            colors = np.repeat(face_colors, 3, axis=0)
+        part.colors = colors
     # glTF TANGENT (read by gloam.normalmap: trimesh drops it), matched by POSITION
     local = np.asarray(mesh.vertices, dtype=np.float64)
     for fpos, ftan in file_tangents:
@@ -316,6 +407,38 @@ def _from_trimesh(mesh, transform: np.ndarray, smooth: bool, file_tangents=()) -
     if normal_image is not None and uvs is not None:
         part.normal_texture = np.asarray(normal_image.convert("RGB"))
     return part
+
+
+def _vertex_colors(visual, n_vertices: int, n_faces: int) -> np.ndarray | None:
+    """Linear RGBA float32 colours of a trimesh ColorVisuals: (n_vertices, 4) for
+    vertex colours, (n_faces, 4) for face colours; None for the default colour."""
+    from .colors import srgb_to_linear
+
+    kind = getattr(visual, "kind", None)
+    if type(visual).__name__ != "ColorVisuals" or kind not in ("vertex", "face"):
+        return None
+    raw = np.asarray(visual.vertex_colors if kind == "vertex" else visual.face_colors)
+    if raw.ndim != 2 or raw.shape[0] != (n_vertices if kind == "vertex" else n_faces):
+        return None
+    rgba = raw[:, :4].astype(np.float64) / 255.0
+    rgba[:, :3] = srgb_to_linear(rgba[:, :3])  # trimesh's colours are 8-bit sRGB
+    return rgba.astype(np.float32)
+
+
+def _unshare(part: MeshPart) -> MeshPart:
+    """Every triangle its own three vertices (normals and UVs kept)."""
+    idx = part.indices.reshape(-1)
+    return MeshPart(
+        positions=np.ascontiguousarray(part.positions[idx]),
+        normals=np.ascontiguousarray(part.normals[idx]),
+        indices=np.arange(len(idx), dtype=np.uint32).reshape(-1, 3),
+        uvs=None if part.uvs is None else np.ascontiguousarray(part.uvs[idx]),
+        diffuse_linear=part.diffuse_linear,
+        texture=part.texture,
+    )
+
+
+_TRIMESH_GREY = np.array([102, 102, 102, 255])
 
 
 def _material_of(visual) -> tuple[tuple[float, float, float] | None, np.ndarray | None]:
@@ -334,6 +457,10 @@ def _material_of(visual) -> tuple[tuple[float, float, float] | None, np.ndarray 
         image = getattr(mat, "image", None)
         if getattr(mat, "diffuse", None) is not None:
             factor, srgb_factor = mat.diffuse, True
+            # trimesh fills an unset colour with its grey (102, 102, 102): with a
+            # texture that is no colour of the file's (or the user's), not a tint
+            if image is not None and np.array_equal(np.asarray(factor).ravel(), _TRIMESH_GREY):
+                factor = None
     tex = None
     if image is not None:
         arr = np.asarray(image.convert("RGBA"))

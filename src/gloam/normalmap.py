@@ -104,6 +104,7 @@ def with_tangents(part):
         uvs=np.ascontiguousarray(part.uvs[src]),
         indices=idx,
         tangents=tangents,
+        colors=None if part.colors is None else np.ascontiguousarray(part.colors[src]),
     )
 
 
@@ -129,12 +130,21 @@ def decode_normals(rgb: np.ndarray, green: str = "+y") -> np.ndarray:
 # --- height to normal ------------------------------------------------------------------
 
 
-def read_height(path) -> np.ndarray:
+def read_height(path, where: str = "") -> np.ndarray:
     """A height map as float64 in [0, 1], row 0 at the top: 8- or 16-bit grey,
-    float (mode F), or the luminance of RGB(A). GloamError otherwise."""
+    float (mode F), or the luminance of RGB(A). GloamError otherwise (``where``
+    starts the message: the scene file and key)."""
+    try:
+        return _read_height(Path(path))
+    except GloamError as exc:
+        if where:
+            raise GloamError(f"{where}: {exc}") from None
+        raise
+
+
+def _read_height(p: Path) -> np.ndarray:
     from PIL import Image, UnidentifiedImageError
 
-    p = Path(path)
     try:
         with Image.open(p) as im:
             mode = im.mode
@@ -157,8 +167,11 @@ def read_height(path) -> np.ndarray:
             raise GloamError(f"{p}: unsupported image mode {mode!r} for a height map")
     except FileNotFoundError:
         raise GloamError(f"{p}: image file not found") from None
-    except (UnidentifiedImageError, OSError) as exc:
-        raise GloamError(f"{p}: not a readable image ({exc})") from None
+    except IsADirectoryError:
+        raise GloamError(f"{p}: is a folder, not an image file") from None
+    except (UnidentifiedImageError, OSError, ValueError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise GloamError(f"{p}: not a readable image ({reason})") from None
 
 
 def height_to_normal(

@@ -25,10 +25,10 @@ from . import camera as cam
 from .colors import srgb_to_linear
 from .context import create_context, gl_info
 from .envmap.gpu import ENV_UNIT, EnvTextures
-from .errors import GloamError, SceneError
+from .errors import GloamError, SceneError, warn
 from .fog import FogPasses
 from .images import RenderedImage
-from .meshes import MeshPart, load_mesh_file, primitive
+from .meshes import MeshPart, fit_matrix, mesh_key, object_parts
 from .scene import PRIMITIVES, Camera, Scene, SceneObject, world_matrices
 from .shaderlib import ProgramCache
 from .shadows.maps import ShadowMaps, caster_signature
@@ -60,6 +60,10 @@ def _checked_camera(camera: Camera) -> Camera:
         return Camera.model_validate(camera.model_dump())
     except ValidationError as exc:
         raise SceneError(format_validation_error(exc, "camera")) from None
+
+
+def _mesh_name(obj: SceneObject) -> str:
+    return repr(obj.mesh) if isinstance(obj.mesh, str) else f"(a {type(obj.mesh).__name__})"
 
 
 def _mat4(m: np.ndarray) -> bytes:
@@ -117,6 +121,8 @@ class Draw:
         d: dict[str, object] = {}
         if self.texture is not None:
             d["HAS_DIFFUSE_MAP"] = True
+        if self.gpu.part.colors is not None:
+            d["HAS_VERTEX_COLOR"] = True
         if self.normal_texture is not None:
             d["HAS_NORMAL_MAP"] = True
             if self.normal_object_space:
@@ -242,19 +248,10 @@ class Renderer:
 
                 parts = self._meshes[key] = [self._upload(with_tangents(g.part)) for g in base]
             return parts
-        if obj.mesh in PRIMITIVES:
-            params = {k: getattr(obj, k) for k in PRIMITIVES[obj.mesh]}
-            key: tuple = ("primitive", obj.mesh, tuple(sorted(params.items())))
-        else:
-            key = ("file", str(scene.resolve(obj.mesh)), obj.smooth)
+        key = mesh_key(scene, obj)
         parts = self._meshes.get(key)
         if parts is None:
-            if key[0] == "primitive":
-                cpu = [primitive(obj.mesh, **params)]
-            else:
-                where = f"{scene.source}: objects[{index}].mesh"
-                cpu = load_mesh_file(scene.resolve(obj.mesh), obj.smooth, where)
-            parts = self._meshes[key] = [self._upload(p) for p in cpu]
+            parts = self._meshes[key] = [self._upload(p) for p in object_parts(scene, index, obj)]
         return parts
 
     def _upload(self, part: MeshPart) -> _GpuPart:
@@ -265,21 +262,26 @@ class Renderer:
             "in_normal": (ctx.buffer(part.normals.astype("f4").tobytes()), "3f"),
             "in_uv": (ctx.buffer(uvs.astype("f4").tobytes()), "2f"),
         }
+        if part.colors is not None:
+            buffers["in_color"] = (ctx.buffer(part.colors.astype("f4").tobytes()), "4f")
         if part.tangents is not None:
             buffers["in_tangent"] = (ctx.buffer(part.tangents.astype("f4").tobytes()), "4f")
         ibo = ctx.buffer(part.indices.astype("u4").tobytes())
         return _GpuPart(part, buffers, ibo)
 
-    def _texture(self, key, image: np.ndarray | None = None, path=None, srgb: bool = True):
+    def _texture(
+        self, key, image: np.ndarray | None = None, path=None, srgb: bool = True, where=""
+    ):
         """A mipmapped texture from an image array or file (row 0 = top): sRGB for
-        colour, linear (``srgb=False``) for data such as normal maps."""
+        colour, linear (``srgb=False``) for data such as normal maps. ``where``
+        names the scene file and key in errors."""
         tex = self._textures.get(key)
         if tex is not None:
             return tex
         if image is None:
             from .images import read_image_rgba8
 
-            image = read_image_rgba8(path)
+            image = read_image_rgba8(path, where)
         rgba = np.ascontiguousarray(image[::-1])  # GL's t = 0 is the bottom row
         h, w = rgba.shape[:2]
         fmt = {"internal_format": GL_SRGB8_ALPHA8} if srgb else {}
@@ -329,8 +331,11 @@ class Renderer:
                 wants or any(g.part.normal_texture is not None for g in parts)
             ):
                 parts = self._mesh(scene, i, obj, tangents=True)
+            model = worlds[i]
+            if obj.fit is not None:
+                model = model @ fit_matrix([g.part for g in parts], obj.fit)
             for gpu in parts:
-                out.append(self._draw(scene, i, obj, gpu, worlds[i]))
+                out.append(self._draw(scene, i, obj, gpu, model))
         return out
 
     def _draw(self, scene: Scene, i: int, obj: SceneObject, gpu: _GpuPart, model) -> Draw:
@@ -339,18 +344,20 @@ class Renderer:
         texture = None
         if mat.texture is not None:
             texture = self._texture(
-                ("file", str(scene.resolve(mat.texture))), path=scene.resolve(mat.texture)
+                ("file", str(scene.resolve(mat.texture))),
+                path=scene.resolve(mat.texture),
+                where=f"{scene.source}: objects[{i}].material.texture",
             )
         elif part.texture is not None and "texture" not in explicit:
             texture = self._texture(("part", id(part)), image=part.texture)
         if texture is not None and part.uvs is None:
             raise SceneError(
-                f"{scene.source}: objects[{i}].material.texture: mesh {obj.mesh!r} has no UVs"
+                f"{scene.source}: objects[{i}].material.texture: mesh {_mesh_name(obj)} has no UVs"
             )
         if "diffuse" in explicit or part.diffuse_linear is None:
             diffuse = (
                 (1.0, 1.0, 1.0)
-                if texture is not None and "diffuse" not in explicit
+                if (texture is not None or part.colors is not None) and "diffuse" not in explicit
                 else tuple(srgb_to_linear(mat.diffuse))
             )
         else:
@@ -364,7 +371,7 @@ class Renderer:
         if normal_tex is not None and part.uvs is None:
             key = "normal_map" if mat.normal_map is not None else "height_map"
             raise SceneError(
-                f"{scene.source}: objects[{i}].material.{key}: mesh {obj.mesh!r} has no UVs"
+                f"{scene.source}: objects[{i}].material.{key}: mesh {_mesh_name(obj)} has no UVs"
             )
         return Draw(
             obj,
@@ -386,14 +393,16 @@ class Renderer:
         mat = obj.material
         if mat.normal_map is not None:
             path = scene.resolve(mat.normal_map)
-            return self._texture(("normal", str(path)), path=path, srgb=False)
+            where = f"{scene.source}: objects[{i}].material.normal_map"
+            return self._texture(("normal", str(path)), path=path, srgb=False, where=where)
         if mat.height_map is not None:
             from .normalmap import encode_normals, height_to_normal, read_height
 
             path = scene.resolve(mat.height_map)
             key = ("height", str(path), float(mat.height_scale))
             if key not in self._textures:
-                n = height_to_normal(read_height(path), mat.height_scale, wrap=True)
+                where = f"{scene.source}: objects[{i}].material.height_map"
+                n = height_to_normal(read_height(path, where), mat.height_scale, wrap=True)
                 rgb = encode_normals(n)
                 rgba = np.concatenate([rgb, np.full(rgb.shape[:2] + (1,), 255, np.uint8)], 2)
                 return self._texture(key, image=rgba, srgb=False)
@@ -472,11 +481,53 @@ class Renderer:
         limit = self.max_texture_size
         if w > limit or h > limit:
             raise GloamError(f"{src}: image size {w}x{h} exceeds this GL's maximum of {limit}")
-        if s > self.ctx.max_samples:
+        allowed = self.allowed_samples()
+        if s not in allowed:
+            what = "exceeds this GL's maximum" if s > allowed[-1] else "is not a power of two"
             raise GloamError(
-                f"{src}: render.samples: {s} exceeds this GL's maximum of {self.ctx.max_samples}"
+                f"{src}: render.samples: {s} {what} (allowed here: {', '.join(map(str, allowed))})"
             )
         return w, h, s
+
+    @staticmethod
+    def _warn_about(scene: Scene, camera: Camera, draws: list[Draw]) -> None:
+        """Likely mistakes that still render: warned once each (GloamWarning)."""
+        if not draws:
+            warn(f"{scene.source}: the scene has no visible objects: only the background renders")
+        mirrors = any(d.obj.material.reflect > 0 or d.obj.material.refract > 0 for d in draws)
+        if not scene.lights and draws and not mirrors:
+            warn(f"{scene.source}: the scene has no lights: every object renders black")
+        eye = np.asarray(camera.position, np.float64)
+        index = {id(o): i for i, o in enumerate(scene.objects)}
+        for d in draws:
+            if isinstance(d.obj.mesh, str) and d.obj.mesh in PRIMITIVES:
+                continue  # imported models only: a room built of primitives is on purpose
+            lo, hi = d.gpu.part.bounds()
+            corners = np.array(
+                [
+                    [x, y, z, 1.0]
+                    for x in (lo[0], hi[0])
+                    for y in (lo[1], hi[1])
+                    for z in (lo[2], hi[2])
+                ]
+            )
+            world = (corners @ d.model.T)[:, :3]
+            if np.all(eye > world.min(axis=0)) and np.all(eye < world.max(axis=0)):
+                i = index[id(d.obj)]
+                size = float((world.max(axis=0) - world.min(axis=0)).max())
+                warn(
+                    f"{scene.source}: objects[{i}]: the camera is inside this mesh's bounding "
+                    f"box ({size:.3g} units across); is its scale right? (fit = SIZE scales "
+                    "it to SIZE and stands it on the ground)"
+                )
+
+    def allowed_samples(self) -> list[int]:
+        """The MSAA sample counts this GL supports: powers of two up to GL_MAX_SAMPLES."""
+        out, n = [1], 2
+        while n <= int(self.ctx.max_samples):
+            out.append(n)
+            n *= 2
+        return out
 
     def render(
         self,
@@ -499,6 +550,7 @@ class Renderer:
         w, h, s = self._settings(scene, width, height, samples)
         camera = _checked_camera(camera or scene.camera)
         draws = self.draws(scene)
+        self._warn_about(scene, camera, draws)
         ctx = self.ctx
         view = cam.view_matrix(camera)
         proj = cam.projection_matrix(camera, w / h)
@@ -567,7 +619,7 @@ class Renderer:
         self.stats["frames"] += 1
         image = np.frombuffer(data, np.uint8).reshape(h, w, 3)
         # GL rows are bottom-up: flip once, here; shown inline by Jupyter
-        return np.ascontiguousarray(image[::-1]).view(RenderedImage)
+        return RenderedImage.of(image[::-1])
 
     # --- fog ----------------------------------------------------------------------
 

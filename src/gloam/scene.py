@@ -9,12 +9,14 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated, Literal, Union
+from typing import Annotated, Any, Literal, Union
 
 from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
+    PlainSerializer,
+    PlainValidator,
     ValidationError,
     field_validator,
     model_validator,
@@ -39,6 +41,8 @@ PRIMITIVES: dict[str, tuple[str, ...]] = {
     "torus": ("radius", "tube", "segments", "rings"),
 }
 SIZE_KEYS = ("size", "radius", "height", "tube", "segments", "rings")
+#: the normal map's green-channel conventions, by every name they go by
+NORMAL_GREEN_ALIASES = {"+y": "+y", "-y": "-y", "opengl": "+y", "directx": "-y"}
 
 
 class _FriendlyErrors(type(BaseModel)):
@@ -85,12 +89,23 @@ class RenderSettings(Model):
     width: int = Field(1280, ge=1, le=16384, description="image width in pixels")
     height: int = Field(720, ge=1, le=16384, description="image height in pixels")
     samples: int = Field(
-        4, ge=1, le=64, description="MSAA samples; 1 = one sample per pixel centre"
+        4,
+        ge=1,
+        le=64,
+        description="MSAA samples, a power of two (1, 2, 4, ... up to the GL's maximum); "
+        "1 = one sample per pixel centre",
     )
     background: Color = Field((0.05, 0.05, 0.07), description="sRGB clear colour")
     anisotropy: float = Field(
         8.0, ge=1.0, le=16.0, description="texture anisotropic filtering (1 = trilinear only)"
     )
+
+    @field_validator("samples")
+    @classmethod
+    def _power_of_two(cls, v: int) -> int:
+        if v & (v - 1):
+            raise ValueError(f"expected a power of two (1, 2, 4, 8, ...), got {v}")
+        return v
 
 
 class Camera(Model):
@@ -268,7 +283,8 @@ class Material(Model):
     )
     normal_space: Literal["tangent", "object"] = "tangent"
     normal_green: Literal["+y", "-y"] = Field(
-        "+y", description="+y: green up (OpenGL, glTF); -y: green down (DirectX)"
+        "+y",
+        description="+y (or opengl): green up, as OpenGL and glTF; -y (or directx): green down",
     )
     height_map: str | None = Field(None, description="height image: a normal map derived at load")
     height_scale: float = Field(
@@ -291,6 +307,11 @@ class Material(Model):
         "mix", description="how reflection/refraction combine with the Blinn-Phong colour"
     )
 
+    @field_validator("normal_green", mode="before")
+    @classmethod
+    def _green_alias(cls, v):
+        return NORMAL_GREEN_ALIASES.get(v.lower(), v) if isinstance(v, str) else v
+
     @model_validator(mode="after")
     def _check(self) -> Material:
         if self.normal_map is not None and self.height_map is not None:
@@ -300,9 +321,40 @@ class Material(Model):
         return self
 
 
+def _mesh_value(v):
+    from .meshes import is_trimesh
+
+    if isinstance(v, str) or is_trimesh(v):
+        return v
+    raise ValueError(
+        "expected a primitive name (plane, cube, sphere, cylinder, torus) or a mesh file path"
+        f" (from Python also a trimesh.Trimesh or trimesh.Scene), got {type(v).__name__}"
+    )
+
+
+def _mesh_json(v) -> str:
+    """A trimesh object in JSON (hashes, manifests): its type and content hash."""
+    return v if isinstance(v, str) else f"<{type(v).__name__} {hash(v):x}>"
+
+
+#: a primitive name, a file path, or (built in Python) a trimesh.Trimesh / trimesh.Scene
+MeshSpec = Annotated[
+    Any, PlainValidator(_mesh_value), PlainSerializer(_mesh_json, when_used="json")
+]
+
+
 class SceneObject(Model):
     name: str | None = None
-    mesh: str = Field(description="primitive name (plane, cube, sphere, cylinder, torus) or a path")
+    mesh: MeshSpec = Field(
+        description="primitive name (plane, cube, sphere, cylinder, torus) or a path; "
+        "from Python also a trimesh.Trimesh or trimesh.Scene (with its visuals)"
+    )
+    fit: float | None = Field(
+        None,
+        gt=0.0,
+        description="scale the mesh so its bounding box's largest side is this size, "
+        "standing on y = 0 (before position, rotation and scale)",
+    )
     parent: str | None = Field(None, description="name of the object whose transform applies first")
     position: Vec3 = (0.0, 0.0, 0.0)
     rotation: Vec3 = Field((0.0, 0.0, 0.0), description="Euler degrees, applied X, then Y, then Z")
@@ -323,7 +375,7 @@ class SceneObject(Model):
 
     @model_validator(mode="after")
     def _sizes(self) -> SceneObject:
-        allowed = PRIMITIVES.get(self.mesh)
+        allowed = PRIMITIVES.get(self.mesh) if isinstance(self.mesh, str) else None
         for key in SIZE_KEYS:
             if getattr(self, key) is None:
                 continue
@@ -506,6 +558,13 @@ class Scene(Model):
                         f"(mesh {rec.mesh!r}; planar shadows need a 'plane' receiver)"
                     )
         return self
+
+    def to_toml(self) -> str:
+        """The scene as scene-file text: keys that differ from their defaults, file
+        paths as written (see :func:`gloam.save_scene` to write a file)."""
+        from .scene_file import scene_to_toml
+
+        return scene_to_toml(self)
 
     def resolve(self, path: str) -> Path:
         """A path from the scene, made absolute against the scene's folder."""

@@ -170,8 +170,12 @@ def scene_from_dict(data: dict, source: str = "<scene>", base_dir: Path | None =
 def check_files(scene: Scene) -> None:
     """Every file the scene names must exist (mesh files, textures)."""
     for i, obj in enumerate(scene.objects):
-        if obj.mesh not in PRIMITIVES:
+        if isinstance(obj.mesh, str) and obj.mesh not in PRIMITIVES:
             p = scene.resolve(obj.mesh)
+            if p.is_dir():
+                raise SceneError(
+                    f"{scene.source}: objects[{i}].mesh: {p} is a folder, not a mesh file"
+                )
             if not p.is_file():
                 close = difflib.get_close_matches(obj.mesh, list(PRIMITIVES), n=1, cutoff=0.6)
                 hint = (
@@ -182,8 +186,12 @@ def check_files(scene: Scene) -> None:
                 raise SceneError(f"{scene.source}: objects[{i}].mesh: file not found: {p}{hint}")
         for key in ("texture", "normal_map", "height_map"):
             f = getattr(obj.material, key)
-            if f is not None and not scene.resolve(f).is_file():
-                where = f"{scene.source}: objects[{i}].material.{key}"
+            if f is None:
+                continue
+            where = f"{scene.source}: objects[{i}].material.{key}"
+            if scene.resolve(f).is_dir():
+                raise SceneError(f"{where}: {scene.resolve(f)} is a folder, not an image file")
+            if not scene.resolve(f).is_file():
                 raise SceneError(f"{where}: file not found: {scene.resolve(f)}")
 
 
@@ -203,3 +211,132 @@ def load_scene(path: str | Path) -> Scene:
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(f"{path}: invalid TOML: {exc}") from None
     return scene_from_dict(data, source=str(path), base_dir=path.resolve().parent)
+
+
+# --- writing ------------------------------------------------------------------------
+
+#: keys that name files, resolved against the scene's folder
+_FILE_KEYS = ("texture", "normal_map", "height_map")
+
+
+def _plain(value):
+    if isinstance(value, tuple | list):
+        return [_plain(v) for v in value]
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
+def _same(a, b) -> bool:
+    """Equal as scene values: 1 and 1.0 are the same number, True is not 1."""
+    if isinstance(a, tuple | list) and isinstance(b, tuple | list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, bool) or isinstance(b, bool):
+        return a is b
+    if isinstance(a, int | float) and isinstance(b, int | float):
+        return a == b
+    return type(a) is type(b) and a == b
+
+
+def _dump(model: BaseModel, where: str) -> dict:
+    """A model as TOML-ready data: only the keys whose value is not the default,
+    plus a light's ``type`` (the tag that picks its kind)."""
+    out: dict[str, Any] = {}
+    for name, info in type(model).model_fields.items():
+        if info.exclude:
+            continue
+        value = getattr(model, name)
+        key = f"{where}.{name}" if where else name
+        if isinstance(value, BaseModel):
+            sub = _dump(value, key)
+            if sub or info.get_default(call_default_factory=False) is None:
+                out[name] = sub
+            continue
+        if isinstance(value, list) and value and isinstance(value[0], BaseModel):
+            out[name] = [_dump(v, f"{key}[{i}]") for i, v in enumerate(value)]
+            continue
+        if isinstance(value, dict) and any(isinstance(v, list) for v in value.values()):
+            out[name] = {
+                k: [_dump(x, f"{key}.{k}[{i}]") for i, x in enumerate(v)] for k, v in value.items()
+            }
+            continue
+        if name == "type" and where.startswith("lights["):
+            out[name] = value
+            continue
+        default = info.get_default(call_default_factory=True)
+        if _same(value, default):
+            continue
+        if value is None:
+            raise SceneError(f"{key}: None cannot be written to TOML (the default is {default!r})")
+        if name == "mesh" and not isinstance(value, str):
+            raise SceneError(
+                f"{key}: a {type(value).__name__} made in Python cannot be written to a "
+                "scene file; export it first (mesh.export('model.glb')) and name the file"
+            )
+        out[name] = _plain(value)
+    if "type" in out and where.startswith("lights["):
+        out = {"type": out.pop("type"), **out}  # a light's kind first, as people write it
+    return out
+
+
+def scene_to_dict(scene: Scene, folder: Path | None = None) -> dict:
+    """The scene as the plain data of a scene file: defaults omitted, file paths
+    made relative to ``folder`` (the folder the file will be in), or kept as
+    written when ``folder`` is None."""
+    data = _dump(scene, "")
+    if folder is None:
+        return data
+    import os
+
+    def rel(path: str) -> str:
+        target = scene.resolve(path).resolve()
+        try:
+            return Path(os.path.relpath(target, Path(folder).resolve())).as_posix()
+        except ValueError:  # another drive (Windows): absolute
+            return target.as_posix()
+
+    for obj in data.get("objects", []):
+        if "mesh" in obj and obj["mesh"] not in PRIMITIVES:
+            obj["mesh"] = rel(obj["mesh"])
+        for key in _FILE_KEYS:
+            if key in obj.get("material", {}):
+                obj["material"][key] = rel(obj["material"][key])
+    env = data.get("environment")
+    if env is not None:
+        m = env["map"]
+        env["map"] = {k: rel(v) for k, v in m.items()} if isinstance(m, dict) else rel(m)
+    return data
+
+
+def scene_to_toml(scene: Scene, folder: Path | None = None) -> str:
+    """The scene as scene-file text (TOML) that loads back to an equal scene."""
+    import re
+
+    import tomli_w
+
+    text = tomli_w.dumps(scene_to_dict(scene, folder))
+
+    # tomli-w writes every array one item a line: put short ones of plain items
+    # (numbers, strings without brackets) on one line, as people write them
+    def one_line(m: re.Match) -> str:
+        items = [line.strip()[:-1] for line in m.group(1).splitlines()]
+        joined = "[" + ", ".join(items) + "]"
+        return joined if len(joined) <= 80 else m.group(0)
+
+    return re.sub(r"\[\n((?:[ \t]+[^\n\[\]{}]*,\n)+)[ \t]*\]", one_line, text)
+
+
+def save_scene(scene: Scene, path: str | Path) -> Path:
+    """Write ``scene`` to a TOML scene file (atomically): every key that differs
+    from its default, file paths relative to the new file's folder. Loading it
+    back gives an equal scene. Returns the path."""
+    from .errors import OutputError
+    from .images import _atomic_write, check_output_path
+
+    p = check_output_path(path, {".toml": "TOML"})
+    text = scene_to_toml(scene, p.parent if str(p.parent) else Path("."))
+    try:
+        _atomic_write(p, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+    except OSError as exc:  # pragma: no cover - _atomic_write reports OS errors itself
+        raise OutputError(f"{p}: {exc}") from None
+    return p

@@ -177,8 +177,10 @@ def run(
     screenshot_dir: str = ".",
     script: list[str] | None = None,
     max_frames: int | None = None,
+    quiet: bool = False,
 ) -> int:
-    """Open the window and run until it is closed (or the script ends)."""
+    """Open the window and run until it is closed (or the script ends). ``quiet``:
+    no messages on reloads and screenshots (errors are still printed)."""
     try:
         import glfw
     except ImportError:
@@ -192,8 +194,10 @@ def run(
     path = Path(scene_path)
     scene = load_scene(path)
     shots = Path(screenshot_dir)
-    if not shots.is_dir():
-        raise GloamError(f"--screenshots: folder {shots} does not exist")
+    try:
+        shots.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise GloamError(f"--screenshots: cannot create folder {shots}: {exc.strerror}") from None
     import os
 
     glfw.ERROR_REPORTING = "ignore"  # failures are reported below, in one line
@@ -299,7 +303,8 @@ def run(
                 try:
                     scene = load_scene(path)
                     error = ""
-                    print(f"gloam view: reloaded {path}", file=sys.stderr, flush=True)
+                    if not quiet:
+                        print(f"gloam view: reloaded {path}", file=sys.stderr, flush=True)
                 except GloamError as exc:
                     error = str(exc)
                     print(f"gloam view: error: {exc}", file=sys.stderr, flush=True)
@@ -367,7 +372,8 @@ def run(
             if save:
                 out = shots / f"screenshot_{shot:03d}.png"
                 write_image(out, img)
-                print(f"gloam view: wrote {out}", file=sys.stderr, flush=True)
+                if not quiet:
+                    print(f"gloam view: wrote {out}", file=sys.stderr, flush=True)
                 shot += 1
             shown = img
             if state.overlay:

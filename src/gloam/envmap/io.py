@@ -240,30 +240,33 @@ def load_env(spec, layout: str = "auto", base_dir: Path | None = None, where: st
             paths[face] = base / value
         return load_faces(paths, where or "environment")
     p = base / spec
-    where = where or str(p)
+    loc = f"{where}: {p}" if where else str(p)  # the key (when there is one) and the file
     if p.is_dir():
         if layout not in ("auto", "faces"):
-            raise GloamError(f"{where}: {p} is a folder: layout must be 'faces' or 'auto'")
-        return load_faces(_face_files(p), f"{where}: {p}")
+            raise GloamError(f"{loc} is a folder: layout must be 'faces' or 'auto'")
+        return load_faces(_face_files(p), loc)
     if not p.exists():
-        raise GloamError(f"{where}: {p}: file not found")
-    img, hdr = read_linear(p)
+        raise GloamError(f"{loc}: file not found")
+    try:
+        img, hdr = read_linear(p)
+    except GloamError as exc:
+        if where:
+            raise GloamError(f"{where}: {exc}") from None
+        raise
     kind = layout
     if kind in ("auto", "faces"):
         kind = detect_layout(img.shape[:2])
         if not kind:
             raise GloamError(
-                f"{where}: {p} is {img.shape[1]}x{img.shape[0]}: not a cross (4:3 or 3:4), "
+                f"{loc} is {img.shape[1]}x{img.shape[0]}: not a cross (4:3 or 3:4), "
                 "an equirectangular (2:1) or a sphere map (1:1); give layout"
             )
     if kind in ("hcross", "vcross"):
-        return EnvImage("cube", split_cross(img, kind, f"{where}: {p}"), hdr, str(p))
+        return EnvImage("cube", split_cross(img, kind, loc), hdr, str(p))
     if kind == "sphere" and img.shape[0] != img.shape[1]:
-        raise GloamError(
-            f"{where}: {p} is {img.shape[1]}x{img.shape[0]}: a sphere map must be square"
-        )
+        raise GloamError(f"{loc} is {img.shape[1]}x{img.shape[0]}: a sphere map must be square")
     if kind == "equirect" and img.shape[1] != 2 * img.shape[0]:
         raise GloamError(
-            f"{where}: {p} is {img.shape[1]}x{img.shape[0]}: an equirectangular map must be 2:1"
+            f"{loc} is {img.shape[1]}x{img.shape[0]}: an equirectangular map must be 2:1"
         )
     return EnvImage(kind, img, hdr, str(p))

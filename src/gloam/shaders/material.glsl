@@ -1,6 +1,7 @@
 // material.glsl -- the surface a fragment shows, before lighting.
 // Reads: v_normal, v_uv, v_world; u_diffuse, u_specular, u_ambient_reflectance,
-//        u_shininess, u_double_sided; u_diffuse_map when HAS_DIFFUSE_MAP.
+//        u_shininess, u_double_sided; u_diffuse_map when HAS_DIFFUSE_MAP;
+//        v_color (linear vertex colour, mesh.vert) when HAS_VERTEX_COLOR.
 // Writes: a Surface (linear albedo, specular colour, unit shading normal).
 // With HAS_NORMAL_MAP the shading normal comes from normal_map.glsl.
 uniform vec3 u_diffuse;              // linear
@@ -10,6 +11,9 @@ uniform float u_shininess;
 uniform bool u_double_sided;
 #ifdef HAS_DIFFUSE_MAP
 uniform sampler2D u_diffuse_map;     // sRGB texture: sampled as linear
+#endif
+#ifdef HAS_VERTEX_COLOR
+in vec4 v_color;
 #endif
 #ifdef HAS_NORMAL_MAP
 #include "normal_map.glsl"
@@ -31,6 +35,10 @@ Surface material_surface(vec3 geometric_normal) {
     vec3 tex = texture(u_diffuse_map, v_uv).rgb;
     kd *= tex;
     ka *= tex;
+#endif
+#ifdef HAS_VERTEX_COLOR
+    kd *= v_color.rgb;
+    ka *= v_color.rgb;
 #endif
     s.albedo = kd;
     s.ambient = ka;

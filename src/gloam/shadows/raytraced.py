@@ -45,8 +45,8 @@ import math
 import numpy as np
 
 from ..errors import GloamError
-from ..meshes import MeshPart, load_mesh_file, primitive
-from ..scene import PRIMITIVES, Scene, world_matrices
+from ..meshes import MeshPart, fit_matrix, object_parts
+from ..scene import Scene, world_matrices
 
 #: rays per Embree call (and per chunk of pixels in :func:`visibility`)
 RAYS_PER_CALL = 1 << 20
@@ -61,8 +61,8 @@ class SceneBVH:
 
     Objects count when ``visible`` (and ``cast_shadows``, where the scene model has
     that flag). Meshes are built exactly as the renderer builds them (primitives
-    from :func:`gloam.meshes.primitive`, files with
-    :func:`gloam.meshes.load_mesh_file`), with ``world_matrices`` applied.
+    by :func:`gloam.meshes.object_parts`), with ``world_matrices`` and the
+    object's ``fit`` applied.
 
     ``epsilon``: the ray offset (see the module docstring); ``None`` picks
     ``1e-4 x`` the bounding-box diagonal (``1e-4`` for an empty scene).
@@ -76,8 +76,9 @@ class SceneBVH:
         for i, obj in enumerate(scene.objects):
             if not obj.visible or not getattr(obj, "cast_shadows", True):
                 continue
-            for part in _parts(scene, i, obj):
-                m = np.asarray(worlds[i], dtype=np.float64)
+            parts = _parts(scene, i, obj)
+            m = np.asarray(worlds[i], dtype=np.float64) @ fit_matrix(parts, obj.fit)
+            for part in parts:
                 pos = part.positions.astype(np.float64) @ m[:3, :3].T + m[:3, 3]
                 verts.append(pos)
                 tris.append(part.indices.astype(np.int64) + base)
@@ -145,11 +146,7 @@ class SceneBVH:
 
 
 def _parts(scene: Scene, index: int, obj) -> list[MeshPart]:
-    if obj.mesh in PRIMITIVES:
-        params = {k: getattr(obj, k) for k in PRIMITIVES[obj.mesh]}
-        return [primitive(obj.mesh, **params)]
-    where = f"{scene.source}: objects[{index}].mesh"
-    return load_mesh_file(scene.resolve(obj.mesh), obj.smooth, where)
+    return object_parts(scene, index, obj)
 
 
 # --- sampling -----------------------------------------------------------------------
