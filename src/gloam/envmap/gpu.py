@@ -3,7 +3,8 @@
 Owned by the renderer (``Renderer.env``); released with it. Cube maps are
 ``GL_TEXTURE_CUBE_MAP`` with seamless filtering and mipmaps; sphere and
 equirectangular maps are 2-D textures (equirect repeats in u). All are
-float16, linear.
+float16, linear. A sphere map's rim is carried outwards first
+(:func:`pad_sphere_rim`).
 """
 
 from __future__ import annotations
@@ -32,6 +33,51 @@ CAPTURE_VIEWS = {
 }
 
 
+#: the width in texels of a sphere map's outermost ring that pad_sphere_rim resamples
+SPHERE_RIM_RING = 1.0
+
+
+def pad_sphere_rim(data: np.ndarray) -> np.ndarray:
+    """A sphere map (N, N, 3) as uploaded: every texel outside the disc, and in its
+    outermost ring (SPHERE_RIM_RING texels), set to the map's value on the same
+    radius 2.5 texels inside the rim (bilinear; a copy).
+
+    GL_SPHERE_MAP never addresses (s, t) outside the disc, but filtering does: the
+    bilinear taps at the rim and every coarser mip level of a rim texel average
+    what lies around the disc, black in a converted map, the photo's background
+    in a mirror-ball crop. The rim is one direction (-Z), so the map's value just
+    inside the rim, carried outwards along the radius, is its own continuation:
+    the rim and its coarse levels (which a pixel's footprint picks near -Z, see
+    envmap.glsl) show the directions around -Z and nothing else. The outermost
+    ring is resampled too: its texel centres lie at distances from the rim that
+    depend on where the circle crosses the grid, and there, where the map crowds
+    directions most, a fraction of a texel is several degrees (at N = 512, the
+    last texel spans 10 degrees around -Z): read along the rim, neighbouring
+    texels jump between directions in a staircase pattern, which shows as a line
+    where the rim is tangent to the grid (its top and bottom, left and right)."""
+    n, w = data.shape[:2]
+    if w != n:
+        raise ValueError(f"a sphere map must be square, got {w}x{n}")
+    c = np.arange(n) + 0.5 - n / 2  # texel centres, in texels from the disc's centre
+    xx, yy = np.meshgrid(c, c)
+    rr = np.hypot(xx, yy)
+    edge = rr > n / 2 - SPHERE_RIM_RING
+    # bilinear taps lie at most sqrt(2) texels from the point read: from 2.5 texels
+    # inside the rim (1.5 inside the ring) they all read texels kept as they are
+    k = (n / 2 - SPHERE_RIM_RING - 1.5) / rr[edge]
+    px = xx[edge] * k + n / 2 - 0.5  # (column, row) in texel indices
+    py = yy[edge] * k + n / 2 - 0.5
+    i = np.clip(np.floor(py).astype(int), 0, n - 2)
+    j = np.clip(np.floor(px).astype(int), 0, n - 2)
+    fy = (py - i)[:, None]
+    fx = (px - j)[:, None]
+    out = data.copy()
+    out[edge] = (data[i, j] * (1 - fx) + data[i, j + 1] * fx) * (1 - fy) + (
+        data[i + 1, j] * (1 - fx) + data[i + 1, j + 1] * fx
+    ) * fy
+    return out
+
+
 def rotation_y(degrees: float) -> np.ndarray:
     a = math.radians(degrees)
     c, s = math.cos(a), math.sin(a)
@@ -51,6 +97,8 @@ class GpuEnv:
             self.texture = ctx.texture_cube((n, n), 3, data.astype("f2").tobytes(), dtype="f2")
             self.size = n
         else:
+            if env.kind == "sphere":
+                data = pad_sphere_rim(data)
             h, w = data.shape[:2]
             rows = np.ascontiguousarray(data[::-1])  # t = 0 is the bottom row
             self.texture = ctx.texture((w, h), 3, rows.astype("f2").tobytes(), dtype="f2")

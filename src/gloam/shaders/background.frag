@@ -21,7 +21,7 @@ void main() {
     vec3 origin, dir;
     view_ray(origin, dir);
 #ifdef USE_ENVMAP
-    vec3 c = env_sample(dir, 0.0);
+    vec3 c = env_sample_pixel(dir, 0.0);   // the level of the pixel's footprint
 #else
     vec3 c = u_background;
 #endif
