@@ -13,8 +13,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import gloam  # noqa: E402
-from gloam.shadows.metrics import compare_visibility  # noqa: E402
-from gloam.shadows.raytraced import visibility_from_renderer  # noqa: E402
+from gloam.techniques.shadows.metrics import compare_visibility  # noqa: E402
+from gloam.techniques.shadows.raytraced import visibility_from_renderer  # noqa: E402
 from tests.test_shadows import POINT, SPOT, SUN, ground_mask, reference  # noqa: E402
 
 TECHNIQUES = {

@@ -46,7 +46,7 @@ def test_setup_reinstalls_only_when_the_sources_change(tmp_path):
 
     assert setup() == 1  # first time: installs
     assert setup() == 1  # nothing changed: no pip
-    chunk = tree / "src" / "gloam" / "shaders" / "fog.glsl"
+    chunk = tree / "src" / "gloam" / "shaders" / "fog" / "fog.glsl"
     chunk.write_text(chunk.read_text() + "\n// changed\n")
     assert setup() == 2  # a shader changed: installs again
     assert setup() == 2

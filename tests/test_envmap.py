@@ -11,7 +11,8 @@ import pytest
 from PIL import Image
 
 import gloam
-from gloam.envmap import (
+from gloam.errors import GloamError
+from gloam.techniques.envmap import (
     FACES,
     cube_to_direction,
     direction_to_cube,
@@ -21,10 +22,9 @@ from gloam.envmap import (
     load_env,
     sphere_to_direction,
 )
-from gloam.envmap.convert import convert
-from gloam.envmap.gpu import CAPTURE_VIEWS, GpuEnv
-from gloam.envmap.io import EnvImage, join_cross
-from gloam.errors import GloamError
+from gloam.techniques.envmap.convert import convert
+from gloam.techniques.envmap.gpu import CAPTURE_VIEWS, GpuEnv
+from gloam.techniques.envmap.io import EnvImage, join_cross
 
 from .conftest import scene
 from .test_cli import run
@@ -93,7 +93,7 @@ def test_capture_cameras_match_the_face_table():
         rows, cols = np.meshgrid(c, c, indexing="ij")
         d = f + cols[..., None] * r - rows[..., None] * u  # rendered image, row 0 at top
         d = d[::-1]  # the flip
-        from gloam.envmap.mapping import cube_face_directions
+        from gloam.techniques.envmap.mapping import cube_face_directions
 
         want = cube_face_directions(face, n)
         np.testing.assert_allclose(d / np.linalg.norm(d, axis=-1, keepdims=True), want, atol=1e-9)
@@ -119,7 +119,7 @@ def test_gpu_cube_sampling_agrees_with_numpy(renderer):
     n = 64
     genv = nearest(GpuEnv(renderer.ctx, coded_cube(n)), renderer)
     d = random_dirs(12000)
-    got = renderer.env.probe(genv, d.reshape(120, 100, 3)).reshape(-1, 3)
+    got = renderer.feature("envmap").textures.probe(genv, d.reshape(120, 100, 3)).reshape(-1, 3)
     genv.release()
     f, s, t = direction_to_cube(d)
     face = np.array(FACES)[np.round(got[:, 2] * 5).astype(int)]
@@ -146,7 +146,7 @@ def test_gpu_2d_sampling_agrees_with_numpy(renderer, kind):
     d = random_dirs(12000, seed=1)
     if kind == "sphere":
         d = d[d[:, 2] > -0.9][:10000]  # off the rim's singular point
-    got = renderer.env.probe(genv, d.reshape(100, -1, 3)).reshape(-1, 3)
+    got = renderer.feature("envmap").textures.probe(genv, d.reshape(100, -1, 3)).reshape(-1, 3)
     genv.release()
     a, b = direction_to_sphere(d) if kind == "sphere" else direction_to_equirect(d)
     du = np.abs(got[:, 0] - a)
@@ -280,7 +280,7 @@ def test_capture_puts_each_wall_on_its_face(renderer):
             }
         )
     s = scene(render={"samples": 1}, lights=[{"type": "ambient"}], objects=walls)
-    cube = renderer.env.capture(s, (0, 0, 0), 32)
+    cube = renderer.feature("envmap").textures.capture(s, (0, 0, 0), 32)
     from gloam.colors import srgb_to_linear
 
     for k, f in enumerate(FACES):
@@ -329,8 +329,8 @@ def test_cross_layouts_round_trip(tmp_path):
 
 
 def test_hdr_round_trip(tmp_path, renderer):
-    from gloam.envmap.convert import write_hdr
-    from gloam.envmap.io import read_hdr
+    from gloam.techniques.envmap.convert import write_hdr
+    from gloam.techniques.envmap.io import read_hdr
 
     img = np.random.default_rng(0).uniform(0, 50, (16, 32, 3)).astype(np.float32)
     write_hdr(tmp_path / "x.hdr", img)
@@ -455,7 +455,7 @@ def test_refraction_through_a_glass_sphere_matches_the_optics(renderer, model):
     coded = EnvImage("equirect", np.stack([uu, vv, np.zeros_like(uu)], -1).astype(np.float32))
     import tempfile
 
-    from gloam.envmap.convert import write_hdr
+    from gloam.techniques.envmap.convert import write_hdr
 
     with tempfile.TemporaryDirectory() as tmp:
         write_hdr(Path(tmp) / "coded.hdr", coded.data)

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import gloam
-from gloam import fog as gf
 from gloam.errors import SceneError
+from gloam.techniques import fog as gf
 
 from .conftest import encode, hit_plane_y0, pixel_rays, scene, srgb_to_linear
 

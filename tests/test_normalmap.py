@@ -12,7 +12,7 @@ from PIL import Image
 import gloam
 from gloam.cli import main
 from gloam.errors import GloamError, SceneError
-from gloam.normalmap import (
+from gloam.techniques.normalmap import (
     decode_normals,
     encode_normals,
     generate_tangents,

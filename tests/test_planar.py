@@ -11,10 +11,10 @@ import pytest
 
 import gloam
 from gloam.scene import world_matrices
-from gloam.shadows import ground_shadow_matrix, planar_shadow_matrix
-from gloam.shadows.metrics import compare_visibility
-from gloam.shadows.planar import receiver_plane
-from gloam.shadows.raytraced import visibility_from_renderer
+from gloam.techniques.shadows import ground_shadow_matrix, planar_shadow_matrix
+from gloam.techniques.shadows.metrics import compare_visibility
+from gloam.techniques.shadows.planar import receiver_plane
+from gloam.techniques.shadows.raytraced import visibility_from_renderer
 
 from .test_shadows import POINT, SPOT, SUN, ground_mask, reference
 

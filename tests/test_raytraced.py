@@ -8,8 +8,13 @@ import numpy as np
 import pytest
 
 from gloam.errors import GloamError
-from gloam.shadows.metrics import compare_visibility
-from gloam.shadows.raytraced import SceneBVH, light_samples, visibility, visibility_from_renderer
+from gloam.techniques.shadows.metrics import compare_visibility
+from gloam.techniques.shadows.raytraced import (
+    SceneBVH,
+    light_samples,
+    visibility,
+    visibility_from_renderer,
+)
 
 from .conftest import scene
 

@@ -160,7 +160,7 @@ def test_save_image_formats(tmp_path):
     hdr = rng.uniform(0, 40, (12, 20, 3)).astype("f4")
     f = OpenEXR.File(str(gloam.save_image(hdr, tmp_path / "h.exr")))
     assert (f.channels()["RGB"].pixels == hdr).all()
-    from gloam.envmap.io import read_hdr
+    from gloam.techniques.envmap.io import read_hdr
 
     back = read_hdr(gloam.save_image(hdr, tmp_path / "h.hdr"))
     assert np.abs(back - hdr).max() <= hdr.max(axis=-1, keepdims=True).max() / 128  # RGBE step
@@ -232,9 +232,9 @@ def test_trimesh_meshes_are_cached_by_content(renderer):
     box.visual.vertex_colors = np.tile([255, 0, 0, 255], (len(box.vertices), 1))
     s = gloam.Scene(lights=[gloam.AmbientLight()], camera=CAM,
                     objects=[gloam.SceneObject(mesh=box), gloam.SceneObject(mesh=box)])  # fmt: skip
-    before = len(renderer._meshes)
+    before = len(renderer.meshes)
     renderer.render(s, width=16, height=16, samples=1)
-    assert len(renderer._meshes) == before + 1  # one upload for both objects
+    assert len(renderer.meshes) == before + 1  # one upload for both objects
     a = np.asarray(renderer.render(s, width=16, height=16, samples=1))
     box.visual.vertex_colors = np.tile([0, 255, 0, 255], (len(box.vertices), 1))
     b = np.asarray(renderer.render(s, width=16, height=16, samples=1))
@@ -252,11 +252,13 @@ def test_toml_refuses_what_only_python_can_give(tmp_path):
 
 
 def _world_box(renderer, s, i=0):
-    d = [d for d in renderer.draws(s) if d.obj is s.objects[i]]
+    table = renderer.prepared(s)
     pts = []
-    for draw in d:
-        p = draw.gpu.part.positions.astype(np.float64)
-        pts.append(p @ draw.model[:3, :3].T + draw.model[:3, 3])
+    for k, gpu, model in table.entries():
+        if k != i:
+            continue
+        p = gpu.part.positions.astype(np.float64)
+        pts.append(p @ model[:3, :3].T + model[:3, 3])
     p = np.concatenate(pts)
     return p.min(axis=0), p.max(axis=0)
 
@@ -276,7 +278,7 @@ def test_fit_scales_to_the_size_and_stands_on_the_ground(renderer, seed):
     assert lo[1] == pytest.approx(at[1], abs=1e-5 * fit)  # on the object's ground
     assert (lo[[0, 2]] + hi[[0, 2]]) / 2 == pytest.approx(np.array(at)[[0, 2]], abs=1e-5 * fit)
     # the ray-traced shadows see the same geometry
-    from gloam.shadows.raytraced import SceneBVH
+    from gloam.techniques.shadows.raytraced import SceneBVH
 
     bvh = SceneBVH(s)
     assert bvh.bounds[0] == pytest.approx(lo, abs=1e-4) and bvh.bounds[1] == pytest.approx(

@@ -30,7 +30,12 @@ def test_includes_and_defines(fake_chunks):
     src = sl.compose("main.frag", {"B": 2, "A": True})
     lines = src.text.splitlines()
     assert lines[0] == "#version 330 core"
-    assert lines[1:3] == ["#define A", "#define B 2"]  # sorted: the program-cache key
+    # the shared constants, then the defines, sorted (the program-cache key)
+    from gloam.constants import glsl_names
+
+    n = len(glsl_names())
+    assert lines[1 : 1 + n] == [f"#define {k} {v}" for k, v in glsl_names().items()]
+    assert lines[1 + n : 3 + n] == ["#define A", "#define B 2"]
     assert "float f() {" in lines
     assert src.files == ["main.frag", "inc.glsl"]
     # after the include, line numbering resumes in main.frag at its line 3
@@ -46,7 +51,7 @@ def test_include_cycle_is_reported(fake_chunks):
 def test_compile_error_shows_the_failing_source_line(fake_chunks, renderer):
     cache = sl.ProgramCache(renderer.ctx)
     with pytest.raises(ShaderCompileError) as e:
-        cache.get("mesh.vert", "broken.frag")
+        cache.get("core/mesh.vert", "broken.frag")
     msg = str(e.value)
     assert ">> broken.frag:4:     c = vec4(undeclared_thing);" in msg
 
@@ -55,11 +60,11 @@ def test_every_shipped_program_compiles(renderer):
     cache = sl.ProgramCache(renderer.ctx)
     for frag in ("forward.frag", "bare.frag", "aov.frag"):
         for defines in ({}, {"NUM_LIGHTS": 3}, {"NUM_LIGHTS": 16, "HAS_DIFFUSE_MAP": True}):
-            cache.get("mesh.vert", frag, defines)
+            cache.get("core/mesh.vert", f"core/{frag}", defines)
     cache.release()
 
 
 def test_nvidia_style_log_is_understood():
-    src = sl.Source("", ["forward.frag"])
+    src = sl.Source("", ["core/forward.frag"])
     out = sl.explain_log("0(3) : error C1008: undefined variable", src)
-    assert ">> forward.frag:3:" in out
+    assert ">> core/forward.frag:3:" in out

@@ -45,8 +45,8 @@ def ground_mask(renderer, s):
 
 @pytest.mark.parametrize("light", [POINT, SPOT, SUN], ids=["point", "spot", "directional"])
 def test_hard_shadow_map_matches_ray_traced(renderer, light):
-    from gloam.shadows.metrics import compare_visibility
-    from gloam.shadows.raytraced import visibility_from_renderer
+    from gloam.techniques.shadows.metrics import compare_visibility
+    from gloam.techniques.shadows.raytraced import visibility_from_renderer
 
     # the issue's acceptance resolution: edge pixels weigh more at lower ones
     s = reference({**light, "shadow": {"filter": "hard"}}, width=1280, height=720)
@@ -60,7 +60,7 @@ def test_hard_shadow_map_matches_ray_traced(renderer, light):
 
 
 def test_soft_shadows_pcss_against_ray_traced_estimate(renderer):
-    from gloam.shadows.raytraced import visibility_from_renderer
+    from gloam.techniques.shadows.raytraced import visibility_from_renderer
 
     s = reference({**POINT, "radius": 0.3, "shadow": {"filter": "pcss", "samples": 32}})
     vis = renderer.render_aovs(s, ["visibility"])["visibility1"]
@@ -148,7 +148,7 @@ def test_shadow_size_above_the_gl_limit(renderer):
 
 def test_poisson_disk_prefixes_cover_the_disk():
     """The PCF tap count is a uniform: every prefix of the disk must be spread out."""
-    from gloam.shadows.maps import POISSON_DISK
+    from gloam.techniques.shadows.maps import POISSON_DISK
 
     p = POISSON_DISK
     assert p.shape == (32, 2)
@@ -173,7 +173,7 @@ def test_pcss_contact_hardening_like_the_reference(renderer, light):
     """A tall thin wall on the ground, seen from above: the side edge of its
     shadow is soft, and the penumbra widens with the distance from the wall as
     in the ray-traced reference (and unlike PCF's fixed width)."""
-    from gloam.shadows.raytraced import visibility_from_renderer
+    from gloam.techniques.shadows.raytraced import visibility_from_renderer
 
     from .test_raytraced import GROUND, cube_scene
 
@@ -203,8 +203,8 @@ def test_pcss_contact_hardening_like_the_reference(renderer, light):
 
 def test_pcss_with_an_ideal_light_is_a_hard_shadow(renderer):
     """Zero size (the default radius): PCSS degrades to the hard shadow."""
-    from gloam.shadows.metrics import compare_visibility
-    from gloam.shadows.raytraced import visibility_from_renderer
+    from gloam.techniques.shadows.metrics import compare_visibility
+    from gloam.techniques.shadows.raytraced import visibility_from_renderer
 
     for light in (POINT, SUN):
         s = reference({**light, "shadow": {"filter": "pcss"}})
@@ -218,8 +218,8 @@ def test_directional_view_fits_the_objects_not_a_huge_ground(renderer):
     """A 200 x 200 ground under a unit cube: the ground (which can shadow nothing
     above it) is left out of the directional view's fit, so the buffer's texels go
     to the cube's shadow; ground outside the view is lit, as it is."""
-    from gloam.shadows.metrics import compare_visibility
-    from gloam.shadows.raytraced import visibility_from_renderer
+    from gloam.techniques.shadows.metrics import compare_visibility
+    from gloam.techniques.shadows.raytraced import visibility_from_renderer
 
     s = reference({**SUN, "shadow": {"filter": "hard", "size": 1024}})
     s.objects[0].size = 200.0
@@ -231,8 +231,8 @@ def test_directional_view_fits_the_objects_not_a_huge_ground(renderer):
 
 
 def test_a_thin_slab_ground_is_left_out_of_the_fit_too(renderer):
-    from gloam.shadows.metrics import compare_visibility
-    from gloam.shadows.raytraced import visibility_from_renderer
+    from gloam.techniques.shadows.metrics import compare_visibility
+    from gloam.techniques.shadows.raytraced import visibility_from_renderer
 
     s = reference({**SUN, "shadow": {"filter": "hard", "size": 1024}})
     s.objects[0] = gloam.SceneObject(

@@ -3,11 +3,11 @@
 For each technique the scene is rendered with that light's shadow switched to
 it (the light's other shadow settings kept), timed (median ms/frame, shadow
 buffers cached), and its visibility compared with a ray-traced reference
-(:mod:`gloam.shadows.raytraced`, ``reference_samples`` rays per pixel for a
+(:mod:`gloam.techniques.shadows.raytraced`, ``reference_samples`` rays per pixel for a
 light with a size, one for an ideal light) over every surface pixel that
 receives shadows and faces the light (N.L > 0): IoU of the shadowed regions,
 mean absolute visibility error, false- and missed-shadow rates
-(:func:`gloam.shadows.metrics.compare_visibility`).
+(:func:`gloam.techniques.shadows.metrics.compare_visibility`).
 
 The contact sheet has the renders on top (the reference first) and, below each,
 its difference from the reference: red where the technique shadows what the
@@ -25,8 +25,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import GloamError
-from .scene import Scene, Shadow
-from .shadows.metrics import compare_visibility
+from .scene import Scene
+from .scene_edits import with_technique
+from .techniques.shadows.metrics import compare_visibility
 
 TECHNIQUES = ("planar", "hard", "pcf", "pcss", "raytraced")
 
@@ -111,40 +112,6 @@ def pick_light(scene: Scene, index: int | None) -> int:
         f"{scene.source}: no light has a shadow table, so there is no shadow to compare; "
         f"give one a `shadow = {{ ... }}` or pick one with --light (lights: {names})"
     )
-
-
-def planar_receiver(scene: Scene, light_index: int) -> str | None:
-    """The light's planar receiver, else the largest visible plane object."""
-    sh = scene.lights[light_index].shadow
-    if sh is not None and sh.receiver is not None:
-        return sh.receiver
-    planes = [o for o in scene.objects if o.mesh == "plane" and o.visible and o.name]
-    if not planes:
-        return None
-    return max(planes, key=lambda o: o.size * float(np.prod(o.scale))).name
-
-
-def with_technique(scene: Scene, light_index: int, technique: str) -> Scene | None:
-    """A copy of ``scene`` with the light's shadow set to ``technique`` (None: planar
-    without a receiver)."""
-    s = scene.model_copy(deep=True)
-    light = s.lights[light_index]
-    base = light.shadow.model_dump(exclude_unset=True) if light.shadow else {}
-    for key in ("technique", "filter", "receiver", "darkness"):
-        base.pop(key, None)
-    if technique == "planar":
-        receiver = planar_receiver(scene, light_index)
-        if receiver is None:
-            return None
-        base.update(technique="planar", receiver=receiver)
-    elif technique == "raytraced":
-        base.update(technique="raytraced")
-    else:
-        base.update(technique="map", filter=technique)
-    if technique in ("hard", "pcf", "pcss", "planar"):
-        base["samples"] = min(base.get("samples", 16), 32)
-    light.shadow = Shadow(**base)
-    return s
 
 
 def difference_image(test: np.ndarray, ref: np.ndarray, threshold: float = 0.5) -> np.ndarray:

@@ -248,7 +248,7 @@ def _save_float(a: np.ndarray, p: Path, suffix: str) -> Path:
     if suffix == ".hdr":
         if a.ndim != 3 or a.shape[2] < 3:
             a = np.repeat(a.reshape(a.shape[0], a.shape[1], 1), 3, axis=2)
-        from .envmap.convert import write_hdr
+        from .techniques.envmap.convert import write_hdr
 
         return write_hdr(p, a[..., :3])
     try:

@@ -270,8 +270,6 @@ def load_mesh_file(path: Path, smooth: bool = True, where: str = "") -> list[Mes
         raise SceneError(f"{prefix}{path}: not a valid {kind} file ({reason})") from None
     file_tangents = []
     if path.suffix.lower() in (".gltf", ".glb"):
-        from .normalmap import gltf_tangents
-
         file_tangents = gltf_tangents(path)
     return parts_from_trimesh(loaded, smooth, f"{prefix}{path}", f"{kind} file", file_tangents)
 
@@ -330,6 +328,13 @@ def object_parts(scene, index: int, obj) -> list[MeshPart]:
     return load_mesh_file(scene.resolve(obj.mesh), obj.smooth, where)
 
 
+def trimesh_content(m) -> tuple:
+    """A trimesh object's content hash: its geometry (and a scene's graph) and
+    the visuals (colours, UVs, textures), which trimesh's own hash leaves out."""
+    geoms = [m] if type(m).__name__ == "Trimesh" else list(m.geometry.values())
+    return (hash(m), tuple(hash(g.visual) for g in geoms))
+
+
 def mesh_key(scene, obj) -> tuple:
     """What identifies an object's mesh data (a cache key): the primitive and its
     sizes, the resolved file, or a trimesh object's content (geometry and visuals)."""
@@ -337,8 +342,7 @@ def mesh_key(scene, obj) -> tuple:
 
     m = obj.mesh
     if is_trimesh(m):
-        geoms = [m] if type(m).__name__ == "Trimesh" else list(m.geometry.values())
-        return ("trimesh", hash(m), tuple(hash(g.visual) for g in geoms), obj.smooth)
+        return ("trimesh", trimesh_content(m), obj.smooth)
     if m in PRIMITIVES:
         return ("primitive", m, tuple(sorted((k, getattr(obj, k)) for k in PRIMITIVES[m])))
     return ("file", str(scene.resolve(m)), obj.smooth)
@@ -392,7 +396,7 @@ def _from_trimesh(mesh, transform: np.ndarray, smooth: bool, file_tangents=()) -
             part = flatten(part) if not had_normals else _unshare(part)
             colors = np.repeat(face_colors, 3, axis=0)
         part.colors = colors
-    # glTF TANGENT (read by gloam.normalmap: trimesh drops it), matched by POSITION
+    # glTF TANGENT (read by gloam.techniques.normalmap: trimesh drops it), matched by POSITION
     local = np.asarray(mesh.vertices, dtype=np.float64)
     for fpos, ftan in file_tangents:
         if fpos.shape == local.shape and np.allclose(fpos, local, atol=1e-6):
@@ -477,3 +481,59 @@ def _material_of(visual) -> tuple[tuple[float, float, float] | None, np.ndarray 
             f = srgb_to_linear(f)
         rgb = tuple(float(x) for x in f)
     return rgb, tex
+
+
+def gltf_tangents(path) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(POSITION, TANGENT) float arrays of every primitive of a glTF/glb file that
+    has TANGENT (trimesh does not load them); [] when none or unreadable."""
+    import json
+    import struct
+
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+        if data[:4] == b"glTF":
+            length = struct.unpack_from("<I", data, 12)[0]
+            doc = json.loads(data[20 : 20 + length])
+            off = 20 + length
+            bin_len = struct.unpack_from("<I", data, off)[0]
+            buffers = [data[off + 8 : off + 8 + bin_len]]
+        else:
+            doc = json.loads(data)
+            buffers = []
+            for b in doc.get("buffers", []):
+                uri = b.get("uri", "")
+                if uri.startswith("data:"):
+                    import base64
+
+                    buffers.append(base64.b64decode(uri.split(",", 1)[1]))
+                else:
+                    buffers.append((p.parent / uri).read_bytes())
+    except (OSError, ValueError, struct.error):
+        return []
+
+    def accessor(i: int) -> np.ndarray | None:
+        acc = doc["accessors"][i]
+        if acc.get("componentType") != 5126 or "bufferView" not in acc:
+            return None
+        view = doc["bufferViews"][acc["bufferView"]]
+        ncomp = {"VEC3": 3, "VEC4": 4}.get(acc["type"])
+        if ncomp is None:
+            return None
+        buf = buffers[view["buffer"]]
+        start = view.get("byteOffset", 0) + acc.get("byteOffset", 0)
+        stride = view.get("byteStride", 4 * ncomp)
+        count = acc["count"]
+        raw = np.frombuffer(buf, np.uint8, count=stride * (count - 1) + 4 * ncomp, offset=start)
+        rows = np.lib.stride_tricks.as_strided(raw, (count, 4 * ncomp), (stride, 1))
+        return np.ascontiguousarray(rows).view("<f4").reshape(count, ncomp).astype(np.float64)
+
+    out = []
+    for mesh in doc.get("meshes", []):
+        for prim in mesh.get("primitives", []):
+            attrs = prim.get("attributes", {})
+            if "TANGENT" in attrs and "POSITION" in attrs:
+                pos, tan = accessor(attrs["POSITION"]), accessor(attrs["TANGENT"])
+                if pos is not None and tan is not None and len(pos) == len(tan):
+                    out.append((pos, tan))
+    return out

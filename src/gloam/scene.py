@@ -7,6 +7,7 @@ as a person types them; the renderer converts them to linear light.
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
@@ -17,6 +18,7 @@ from pydantic import (
     Field,
     PlainSerializer,
     PlainValidator,
+    PrivateAttr,
     ValidationError,
     field_validator,
     model_validator,
@@ -58,18 +60,35 @@ class _FriendlyErrors(type(BaseModel)):
             raise _scene_error(exc, cls.__name__) from None
 
 
+_revisions = itertools.count(1)
+
+
 class Model(BaseModel, metaclass=_FriendlyErrors):
     """Base: unknown keys are errors, assignments are validated. Built or changed
     from Python, a bad value raises :class:`gloam.SceneError` with a one-line
-    message (the same as a scene file gets), not pydantic's ValidationError."""
+    message (the same as a scene file gets), not pydantic's ValidationError.
+
+    Every model carries a revision: a number no other state of any model had,
+    renewed on each assignment and kept by copies (``model_copy`` keeps private
+    attributes). Equal revisions mean equal contents, which is how the renderer
+    knows, at the cost of reading one integer, that an object has not changed
+    since the last frame (its prepared draws are kept)."""
 
     model_config = ConfigDict(extra="forbid", validate_assignment=True)
+    _rev: int = PrivateAttr(default_factory=lambda: next(_revisions))
 
     def __setattr__(self, name: str, value) -> None:
         try:
             super().__setattr__(name, value)
         except ValidationError as exc:
             raise _scene_error(exc, type(self).__name__) from None
+        if not name.startswith("_"):
+            self.__pydantic_private__["_rev"] = next(_revisions)
+
+    @property
+    def revision(self) -> int:
+        """This model's revision (see the class docstring); nested models have their own."""
+        return self.__pydantic_private__["_rev"]
 
 
 def _scene_error(exc: ValidationError, where: str):

@@ -101,3 +101,30 @@ def orthographic(left, right, bottom, top, near, far) -> np.ndarray:
 def normal_matrix(model: np.ndarray) -> np.ndarray:
     """3x3 inverse-transpose of the model matrix's upper-left block."""
     return np.linalg.inv(model[:3, :3]).T
+
+
+def trs_many(position, rotation, scale_) -> np.ndarray:
+    """:func:`trs` for N objects at once: (N, 3) positions, Euler XYZ degrees and
+    scales -> (N, 4, 4) model matrices (Rz Ry Rx, scale first)."""
+    p = np.asarray(position, dtype=np.float64).reshape(-1, 3)
+    r = np.radians(np.asarray(rotation, dtype=np.float64).reshape(-1, 3))
+    s = np.asarray(scale_, dtype=np.float64).reshape(-1, 3)
+    cx, cy, cz = np.cos(r).T
+    sx, sy, sz = np.sin(r).T
+    n = len(p)
+    rot = np.empty((n, 3, 3))
+    # Rz @ Ry @ Rx, written out
+    rot[:, 0, 0] = cz * cy
+    rot[:, 0, 1] = cz * sy * sx - sz * cx
+    rot[:, 0, 2] = cz * sy * cx + sz * sx
+    rot[:, 1, 0] = sz * cy
+    rot[:, 1, 1] = sz * sy * sx + cz * cx
+    rot[:, 1, 2] = sz * sy * cx - cz * sx
+    rot[:, 2, 0] = -sy
+    rot[:, 2, 1] = cy * sx
+    rot[:, 2, 2] = cy * cx
+    m = np.zeros((n, 4, 4))
+    m[:, :3, :3] = rot * s[:, None, :]
+    m[:, :3, 3] = p
+    m[:, 3, 3] = 1.0
+    return m

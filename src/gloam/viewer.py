@@ -73,40 +73,27 @@ class ViewState:
         return self.target + self.distance * d
 
     def apply(self, scene):
-        from .cli import apply_fog_override
-        from .compare import planar_receiver
-        from .scene import Shadow
+        from .scene_edits import (
+            apply_fog_override,
+            with_map_filter,
+            with_shadows,
+            without_environment,
+        )
 
         s = scene.model_copy(deep=True)
         s.camera.position = tuple(map(float, self.position))
         s.camera.target = tuple(map(float, self.target))
         technique = SHADOWS[self.shadow]
-        for i, light in enumerate(s.lights):
-            if light.type == "ambient" or technique == "scene":
-                continue
-            if technique == "none":
-                light.shadow = None
-            elif technique == "planar":
-                receiver = planar_receiver(s, i)
-                light.shadow = Shadow(technique="planar", receiver=receiver) if receiver else None
-            elif technique == "raytraced":
-                light.shadow = Shadow(technique="raytraced", samples=4)
-            else:
-                light.shadow = Shadow(technique="map", filter=FILTERS[self.filter])
-        if technique == "scene":
-            for light in s.lights:
-                sh = getattr(light, "shadow", None)
-                if sh is not None and sh.technique == "map" and self.filter != 1:
-                    light.shadow = sh.model_copy(update={"filter": FILTERS[self.filter]})
+        if technique != "scene":
+            s = with_shadows(s, technique, FILTERS[self.filter])
+        elif self.filter != 1:
+            s = with_map_filter(s, FILTERS[self.filter])
         if FOGS[self.fog] != "scene":
             s = apply_fog_override(s, FOGS[self.fog])
         if s.fog is not None and self.fog_planar:
             s.fog = s.fog.model_copy(update={"distance": "planar"})
-        if not self.env and s.environment is not None:
-            s.environment = None
-            for o in s.objects:
-                if o.material.env == "scene":
-                    o.material.reflect = o.material.refract = 0.0
+        if not self.env:
+            s = without_environment(s)
         return s
 
     def describe(self, scene) -> str:
@@ -146,7 +133,8 @@ def _aov_image(renderer, scene, view: str, w: int, h: int) -> np.ndarray | None:
             return None
         return np.repeat(np.round(vis[keys[0]] * 255).astype(np.uint8)[..., None], 3, 2)
     if view == "shadow buffer":
-        maps = [m for cached in renderer.shadow_maps.maps.values() for m in cached.values()]
+        cached_maps = renderer.feature("shadows").maps.maps.values()
+        maps = [m for cached in cached_maps for m in cached.values()]
         if not maps:
             return None
         depth = np.frombuffer(maps[-1].texture.read(), "f4").reshape(maps[-1].frustum.atlas[::-1])

@@ -1,0 +1,69 @@
+"""Shared pieces of the command line: the parser that reports a user's mistake
+in one line, argument types, and the options every rendering command takes."""
+
+from __future__ import annotations
+
+import argparse
+
+EXIT_USAGE = 2
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse, with a user's mistake reported in one line (and exit code 2)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def name_list(what: str, choices):
+    """An argparse type: a comma list of names, each one of ``choices()`` (a
+    callable, so the modules that define them load only when they are needed)."""
+
+    def parse(text: str) -> list[str]:
+        allowed = choices()
+        names = [n.strip() for n in text.split(",") if n.strip()]
+        for n in names:
+            if n not in allowed:
+                raise argparse.ArgumentTypeError(
+                    f"unknown {what} {n!r} (expected a comma list of: {', '.join(allowed)})"
+                )
+        if not names:
+            raise argparse.ArgumentTypeError(
+                f"expected a comma list of {what}s ({', '.join(allowed)}), got nothing"
+            )
+        return names
+
+    return parse
+
+
+def point(text: str) -> tuple[float, float, float]:
+    try:
+        x, y, z = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y,Z (three numbers), got {text!r}") from None
+    return (x, y, z)
+
+
+def quiet(p: argparse.ArgumentParser, help: str = "print nothing on success") -> None:
+    p.add_argument("-q", "--quiet", action="store_true", help=help)
+
+
+def frame_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--width", type=positive, help="image width (default: the scene's)")
+    p.add_argument("--height", type=positive, help="image height (default: the scene's)")
+    p.add_argument("--samples", type=positive, help="MSAA samples, 1 = off (default: scene's)")
+    p.add_argument(
+        "--fog",
+        choices=("none", "linear", "exp", "exp2", "height", "volumetric"),
+        help="override the scene's fog mode (its other [fog] keys kept; none: no fog)",
+    )

@@ -1,0 +1,44 @@
+"""``gloam view``: the interactive window (gloam.viewer)."""
+
+from __future__ import annotations
+
+import argparse
+
+from .common import positive, quiet
+
+
+def add_parsers(sub) -> None:
+    from ..viewer import keys_help
+
+    v = sub.add_parser(
+        "view",
+        help="open an interactive window on a scene",
+        epilog=keys_help(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    v.add_argument("scene", help="scene file (TOML); reloaded when it changes")
+    v.add_argument("--width", type=positive, default=960)
+    v.add_argument("--height", type=positive, default=540)
+    v.add_argument("--screenshots", default=".", help="folder for screenshots (P), created")
+    v.add_argument(
+        "--keys",
+        default="",
+        help="scripted key presses, one per frame, e.g. 'p t p quit' (testing, demos)",
+    )
+    v.add_argument("--frames", type=positive, help="quit after this many frames")
+    quiet(v, "no messages on reload and screenshots")
+    v.set_defaults(handler=run)
+
+
+def run(args) -> int:
+    from ..viewer import run as view
+
+    return view(
+        args.scene,
+        args.width,
+        args.height,
+        args.screenshots,
+        args.keys.split() or None,
+        args.frames,
+        args.quiet,
+    )

@@ -1,0 +1,437 @@
+"""Prepared draws: the scene's objects as GPU batches, built once and updated
+only where the scene changed.
+
+Every visible object becomes one *entry* per mesh part. An entry's per-object
+data (world matrix, material colours, flags) is one 128-byte record in a
+single GL buffer, read by the vertex stage as instance attributes
+(``core/object_vertex.glsl``); entries that share a mesh, a program and GL
+state are one *batch*: one instanced draw call. A frame therefore costs a few
+Python calls per batch, not dozens of uniform writes per object.
+
+Change tracking uses the scene models' revisions (:attr:`gloam.scene.Model.revision`):
+reading two integers per object tells which objects changed since the last
+frame. A changed object whose batch is unchanged (it moved, or its colour
+changed) has its record rewritten in place; anything that changes a batch
+(its mesh, textures, visibility, single- or double-sidedness) rebuilds the
+table.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..colors import srgb_to_linear
+from ..constants import OBJECT_DOUBLE_SIDED, OBJECT_FOG, OBJECT_RECEIVE_SHADOWS
+from ..errors import GloamError, SceneError
+from ..meshes import MeshPart, fit_matrix, is_trimesh, trimesh_content
+from ..shaderlib import Plug
+from ..transforms import trs_many
+
+RECORD_FLOATS = 32
+RECORD_BYTES = RECORD_FLOATS * 4
+#: the record's instance attributes, four floats each (core/object_vertex.glsl)
+INSTANCE_ATTRIBUTES = (
+    "i_model0",
+    "i_model1",
+    "i_model2",
+    "i_model3",
+    "i_diffuse",
+    "i_ambient",
+    "i_specular",
+    "i_extra",
+)
+
+
+@dataclass
+class GpuMesh:
+    """One mesh part on the GPU: one interleaved vertex buffer and an index buffer."""
+
+    part: MeshPart
+    vbo: object
+    ibo: object
+    layout: tuple[tuple[str, int], ...]  # (attribute, floats), in buffer order
+
+    @classmethod
+    def upload(cls, ctx, part: MeshPart) -> GpuMesh:
+        n = len(part.positions)
+        cols = [("in_position", part.positions), ("in_normal", part.normals)]
+        cols.append(("in_uv", part.uvs if part.uvs is not None else np.zeros((n, 2), "f4")))
+        if part.tangents is not None:
+            cols.append(("in_tangent", part.tangents))
+        if part.colors is not None:
+            cols.append(("in_color", part.colors))
+        data = np.concatenate([np.asarray(c, "f4").reshape(n, -1) for _, c in cols], axis=1)
+        layout = tuple((name, int(np.asarray(c).reshape(n, -1).shape[1])) for name, c in cols)
+        vbo = ctx.buffer(np.ascontiguousarray(data, "f4").tobytes())
+        ibo = ctx.buffer(np.ascontiguousarray(part.indices, "u4").tobytes())
+        return cls(part, vbo, ibo, layout)
+
+    def content(self, prog) -> tuple:
+        """The vertex-buffer content for ``prog``: attributes it does not read are skipped."""
+        fmt, names = [], []
+        for name, floats in self.layout:
+            if name in prog:
+                fmt.append(f"{floats}f")
+                names.append(name)
+            else:
+                fmt.append(f"{4 * floats}x")
+        return (self.vbo, " ".join(fmt), *names)
+
+    def release(self) -> None:
+        self.vbo.release()
+        self.ibo.release()
+
+
+@dataclass
+class Batch:
+    """Instances that one draw call draws: the same mesh, program inputs and state."""
+
+    mesh: GpuMesh
+    first: int  # first record
+    count: int
+    objects: list[int]  # object index of each instance
+    defines: dict[str, object]
+    contributions: list  # (feature, DrawContribution)
+    textures: dict[str, object]
+    double_sided: bool
+    mirrored: bool
+    cast_shadows: bool
+    key: tuple
+    dynamic: list = field(default_factory=list)  # features with per-frame draw work
+    vaos: dict[int, object] = field(default_factory=dict)
+
+    def static_key(self, pass_name: str) -> tuple:
+        """What this batch adds to a program's key in ``pass_name``."""
+        plugs: list[Plug] = []
+        defines = dict(self.defines)
+        for _f, c in self.contributions:
+            if pass_name in c.passes:
+                defines.update(c.defines)
+                plugs.extend(c.plugs)
+        return (tuple(sorted(defines.items())), tuple(plugs))
+
+    def release_vaos(self) -> None:
+        for vao in self.vaos.values():
+            vao.release()
+        self.vaos.clear()
+
+
+@dataclass
+class _Entry:
+    index: int
+    gpu: GpuMesh
+    model: np.ndarray
+    defines: dict
+    contributions: list
+    textures: dict
+    double_sided: bool
+    mirrored: bool
+    cast_shadows: bool
+    key: tuple
+
+
+class DrawTable:
+    """The prepared draws of one scene (see the module docstring)."""
+
+    def __init__(self, renderer) -> None:
+        self.r = renderer
+        self.batches: list[Batch] = []
+        self.records = np.zeros((0, RECORD_FLOATS), "f4")
+        self.buffer = None
+        #: bumps when any record or batch changes; caster_revision: when a caster's does
+        self.revision = 0
+        self.caster_revision = 0
+        self._fingerprint: list = []
+        self._structure: tuple | None = None
+        self._rows: dict[int, list[int]] = {}  # object index -> its record rows
+        self._entries: dict[int, list[_Entry]] = {}
+        self._children: dict[int, list[int]] = {}
+
+    # --- lifetime -------------------------------------------------------------------
+
+    def release(self) -> None:
+        for b in self.batches:
+            b.release_vaos()
+        self.batches.clear()
+        if self.buffer is not None:
+            self.buffer.release()
+            self.buffer = None
+        self._fingerprint = []
+        self._structure = None
+
+    # --- change tracking --------------------------------------------------------------
+
+    @staticmethod
+    def _print(o) -> tuple:
+        m = o.mesh
+        return (o.revision, o.material.revision, trimesh_content(m) if is_trimesh(m) else 0)
+
+    def sync(self, scene) -> None:
+        """Bring the table up to date with ``scene`` (cheap when nothing changed)."""
+        objs = scene.objects
+        fp = [self._print(o) for o in objs]
+        structure = (len(objs), str(scene.base_dir), scene.source)
+        if structure == self._structure and fp == self._fingerprint:
+            return
+        if structure != self._structure or len(fp) != len(self._fingerprint):
+            self._rebuild(scene, fp, structure)
+            return
+        changed = [i for i, (a, b) in enumerate(zip(fp, self._fingerprint, strict=True)) if a != b]
+        dirty: set[int] = set()
+        stack = list(changed)
+        while stack:  # an object's change moves its descendants too
+            i = stack.pop()
+            if i not in dirty:
+                dirty.add(i)
+                stack.extend(self._children.get(i, ()))
+        if not self._update(scene, sorted(dirty)):
+            self._rebuild(scene, fp, structure)
+            return
+        self._fingerprint = fp
+
+    # --- building -----------------------------------------------------------------------
+
+    def _worlds(self, scene, indices=None) -> dict[int, np.ndarray]:
+        """World matrices (parents applied) of ``indices`` (default: every object)."""
+        objs = scene.objects
+        by_name = {o.name: k for k, o in enumerate(objs) if o.name is not None}
+        want = range(len(objs)) if indices is None else indices
+        need: set[int] = set()
+        for i in want:  # the objects and their ancestors
+            seen: list[int] = []
+            k = i
+            while k is not None and k not in need:
+                if k in seen:
+                    raise SceneError(
+                        f"{scene.source}: objects: parent cycle through {objs[k].name!r}"
+                    )
+                seen.append(k)
+                need.add(k)
+                parent = objs[k].parent
+                k = by_name.get(parent) if parent is not None else None
+        order = sorted(need)
+        scales = [
+            (o.scale,) * 3 if isinstance(o.scale, int | float) else o.scale
+            for o in (objs[k] for k in order)
+        ]
+        local = trs_many(
+            [objs[k].position for k in order], [objs[k].rotation for k in order], scales
+        )
+        local_of = dict(zip(order, local, strict=True))
+        world: dict[int, np.ndarray] = {}
+
+        def resolve(k: int) -> np.ndarray:
+            w = world.get(k)
+            if w is None:
+                parent = objs[k].parent
+                w = local_of[k] if parent is None else resolve(by_name[parent]) @ local_of[k]
+                world[k] = w
+            return w
+
+        return {i: resolve(i) for i in want}
+
+    def _entries_of(self, scene, i: int, world: np.ndarray) -> list[_Entry]:
+        obj = scene.objects[i]
+        if not obj.visible:
+            return []
+        parts = self.r.meshes.parts(scene, i, obj)
+        model = world if obj.fit is None else world @ fit_matrix([g.part for g in parts], obj.fit)
+        mirrored = bool(np.linalg.det(model[:3, :3]) < 0)
+        out = []
+        for gpu in parts:
+            contributions = []
+            for f in self.r.features:
+                c = f.draw_contribution(scene, i, obj, gpu.part)
+                if c is not None:
+                    contributions.append((f, c))
+            for _f, c in contributions:
+                if c.mesh is not None:
+                    gpu = self.r.meshes.variant(c.mesh[0], gpu, c.mesh[1])
+            defines, textures = self._material_inputs(scene, i, obj, gpu.part)
+            for _f, c in contributions:
+                textures.update(c.textures)
+            key = (
+                id(gpu),
+                tuple(sorted(defines.items())),
+                tuple(id(t) for t in textures.values()),
+                tuple(textures),
+                bool(obj.material.double_sided),
+                mirrored,
+                bool(obj.cast_shadows),
+                tuple((f.name, c.key, tuple(sorted(c.defines.items())), c.plugs)
+                      for f, c in contributions),
+            )  # fmt: skip
+            out.append(
+                _Entry(i, gpu, model, defines, contributions, textures,
+                       bool(obj.material.double_sided), mirrored, bool(obj.cast_shadows), key)
+            )  # fmt: skip
+        return out
+
+    def _material_inputs(self, scene, i, obj, part: MeshPart) -> tuple[dict, dict]:
+        """The core material's compile-time features and textures of a draw."""
+        mat = obj.material
+        explicit = mat.model_fields_set
+        defines: dict[str, object] = {}
+        textures: dict[str, object] = {}
+        texture = None
+        if mat.texture is not None:
+            path = scene.resolve(mat.texture)
+            texture = self.r.texture(
+                ("file", str(path)),
+                path=path,
+                where=f"{scene.source}: objects[{i}].material.texture",
+            )
+        elif part.texture is not None and "texture" not in explicit:
+            texture = self.r.texture(("part", id(part)), image=part.texture)
+        if texture is not None:
+            if part.uvs is None:
+                name = (
+                    repr(obj.mesh)
+                    if isinstance(obj.mesh, str)
+                    else f"(a {type(obj.mesh).__name__})"
+                )
+                raise SceneError(
+                    f"{scene.source}: objects[{i}].material.texture: mesh {name} has no UVs"
+                )
+            self.r.set_anisotropy(texture, scene.render.anisotropy)
+            defines["HAS_DIFFUSE_MAP"] = True
+            textures["u_diffuse_map"] = texture
+        if part.colors is not None:
+            defines["HAS_VERTEX_COLOR"] = True
+        return defines, textures
+
+    def _record(self, scene, e: _Entry) -> np.ndarray:
+        obj = scene.objects[e.index]
+        mat, part = obj.material, e.gpu.part
+        explicit = mat.model_fields_set
+        has_map = "u_diffuse_map" in e.textures or part.colors is not None
+        if "diffuse" in explicit or part.diffuse_linear is None:
+            diffuse = (
+                (1.0, 1.0, 1.0)
+                if has_map and "diffuse" not in explicit
+                else srgb_to_linear(mat.diffuse)
+            )
+        else:
+            diffuse = part.diffuse_linear
+        ambient = srgb_to_linear(mat.ambient) if mat.ambient is not None else diffuse
+        flags = (
+            (OBJECT_DOUBLE_SIDED if mat.double_sided else 0)
+            | (OBJECT_RECEIVE_SHADOWS if obj.receive_shadows else 0)
+            | (OBJECT_FOG if obj.fog else 0)
+        )
+        r = np.empty(RECORD_FLOATS, "f4")
+        r[:16] = e.model.T.ravel()  # columns
+        r[16:19], r[19] = diffuse, mat.shininess
+        r[20:23], r[23] = ambient, flags
+        r[24:27], r[27] = srgb_to_linear(mat.specular), e.index
+        green = 1.0 if mat.normal_green == "+y" else -1.0
+        r[28:32] = (mat.normal_scale, green, -1.0 if e.mirrored else 1.0, 0.0)
+        return r
+
+    def _rebuild(self, scene, fp, structure) -> None:
+        for b in self.batches:
+            b.release_vaos()
+        worlds = self._worlds(scene)
+        by_name = {o.name: k for k, o in enumerate(scene.objects) if o.name is not None}
+        self._children = {}
+        for k, o in enumerate(scene.objects):
+            if o.parent is not None and o.parent in by_name:
+                self._children.setdefault(by_name[o.parent], []).append(k)
+        groups: dict[tuple, list[_Entry]] = {}
+        self._entries = {}
+        for i in range(len(scene.objects)):
+            entries = self._entries_of(scene, i, worlds[i])
+            self._entries[i] = entries
+            for e in entries:
+                groups.setdefault(e.key, []).append(e)
+        batches, rows, records = [], {}, []
+        for key, entries in groups.items():
+            first = len(records)
+            for e in entries:
+                rows.setdefault(e.index, []).append(len(records))
+                records.append(self._record(scene, e))
+            e0 = entries[0]
+            b = Batch(e0.gpu, first, len(entries), [e.index for e in entries], e0.defines,
+                      e0.contributions, e0.textures, e0.double_sided, e0.mirrored,
+                      e0.cast_shadows, key)  # fmt: skip
+            b.dynamic = [f for f, c in e0.contributions if c.dynamic]
+            batches.append(b)
+        self.batches = batches
+        self._rows = rows
+        self.records = np.array(records, "f4").reshape(-1, RECORD_FLOATS)
+        self._upload(reallocate=True)
+        self._fingerprint = fp
+        self._structure = structure
+        self.revision += 1
+        self.caster_revision += 1
+
+    def _update(self, scene, dirty: list[int]) -> bool:
+        """Rewrite the records of ``dirty`` objects; False if a batch must change."""
+        worlds = self._worlds(scene, dirty)
+        caster = False
+        for i in dirty:
+            old = self._entries.get(i, [])
+            new = self._entries_of(scene, i, worlds[i])
+            if [e.key for e in new] != [e.key for e in old]:
+                return False
+            self._entries[i] = new
+            for row, e in zip(self._rows.get(i, []), new, strict=True):
+                self.records[row] = self._record(scene, e)
+            caster |= any(e.cast_shadows for e in new)
+        self._upload(reallocate=False)
+        self.revision += 1
+        if caster:
+            self.caster_revision += 1
+        return True
+
+    def _upload(self, reallocate: bool) -> None:
+        data = np.ascontiguousarray(self.records).tobytes() or bytes(RECORD_BYTES)
+        if reallocate or self.buffer is None or self.buffer.size != len(data):
+            if self.buffer is not None:
+                self.buffer.release()
+            self.buffer = self.r.ctx.buffer(data)
+            for b in self.batches:
+                b.release_vaos()
+        else:
+            self.buffer.write(data)
+
+    # --- drawing ------------------------------------------------------------------------
+
+    def vao(self, batch: Batch, prog):
+        """The batch's vertex array for ``prog``: its mesh per vertex, its records per instance."""
+        vao = batch.vaos.get(prog.glo)
+        if vao is None:
+            ctx = self.r.ctx
+            vao = ctx.vertex_array(prog, [batch.mesh.content(prog)], batch.mesh.ibo)
+            base = batch.first * RECORD_BYTES
+            for k, name in enumerate(INSTANCE_ATTRIBUTES):
+                if name in prog:
+                    loc = prog[name].location
+                    vao.bind(loc, "f", self.buffer, "4f", offset=base + 16 * k,
+                             stride=RECORD_BYTES, divisor=1)  # fmt: skip
+            batch.vaos[prog.glo] = vao
+        return vao
+
+    def model_for(self, batch: Batch) -> np.ndarray:
+        """The world matrix of a one-instance batch's object."""
+        for e in self._entries.get(batch.objects[0], []):
+            if e.gpu is batch.mesh:
+                return e.model
+        raise KeyError(batch.objects[0])
+
+    def model_of(self, index: int) -> list[np.ndarray]:
+        """The world matrices (fit applied) of an object's entries (tests, bounds)."""
+        return [e.model for e in self._entries.get(index, [])]
+
+    def entries(self):
+        """(object index, GpuMesh, world matrix) of every visible mesh part."""
+        for i, entries in self._entries.items():
+            for e in entries:
+                yield i, e.gpu, e.model
+
+
+def check_count(n: int, limit: int, what: str, source: str) -> None:
+    if n > limit:
+        raise GloamError(f"{source}: at most {limit} {what}, got {n}")

@@ -1,0 +1,76 @@
+// fog/volumetric.frag -- volumetric fog, one low-resolution pixel per fragment: the
+// view ray is marched from the camera to the surface (u_vol_dist) in `steps`
+// jittered steps. Per step, the in-scattering of every light, through its shadow
+// buffer when it has one (so occluders cast shafts), with the Henyey-Greenstein
+// phase; Beer's law for the transmittance. Integrated per step in closed form
+// (Hillaire 2015), exact for a homogeneous, unoccluded medium:
+//   L += T * sigma_s * S * (1 - exp(-sigma_t dt)) / sigma_t,   T *= exp(-sigma_t dt)
+//   S = sum_i pi p(theta_i) E_i vis_i + ambient / 4
+// (pi: gloam's lights carry no 1/pi, see gloam.techniques.fog.reference). Output: rgb = L, a = T.
+#define SHADOW_FROM_WORLD
+#include "core/view_ray.glsl"
+#include "lighting/lights.glsl"
+#ifdef USE_SHADOW_MAPS
+#include "shadows/shadow_map.glsl"
+uniform int u_light_shadow_slot[NUM_LIGHTS];
+#endif
+uniform sampler2D u_vol_dist;
+uniform vec4 u_vol_params;    // sigma_t (density), albedo, anisotropy g, steps
+uniform vec2 u_vol_seed;      // jitter offset from the seed
+out vec4 frag_color;
+
+const float PI = 3.14159265;
+
+float henyey_greenstein(float cos_theta, float g) {
+    float denom = 1.0 + g * g - 2.0 * g * cos_theta;
+    return (1.0 - g * g) / (4.0 * PI * denom * sqrt(denom));
+}
+
+void main() {
+    vec2 size = vec2(textureSize(u_vol_dist, 0));
+    vec3 origin, dir;
+    view_ray(origin, dir);
+    float D = texelFetch(u_vol_dist, ivec2(gl_FragCoord.xy), 0).r;
+    int steps = int(u_vol_params.w);
+    float dt = D / float(steps);
+    float sigma_t = u_vol_params.x;
+    float sigma_s = sigma_t * u_vol_params.y;
+    float g = u_vol_params.z;
+    float step_t = exp(-sigma_t * dt);
+    float through = sigma_t > 0.0 ? (1.0 - step_t) / sigma_t : dt;
+    // interleaved gradient noise, shifted by the seed: one offset per pixel
+    vec2 q = gl_FragCoord.xy + u_vol_seed;
+    float jitter = fract(52.9829189 * fract(dot(q, vec2(0.06711056, 0.00583715))));
+#if defined(USE_SHADOW_MAPS) && NUM_LIGHTS > 0
+    // light-clip coordinates are affine along the ray: c(t) = c0 + t cd
+    vec4 c0[NUM_LIGHTS];
+    vec4 cd[NUM_LIGHTS];
+    for (int i = 0; i < NUM_LIGHTS; ++i) {
+        int k = max(u_light_shadow_slot[i], 0);
+        c0[i] = u_shadow_matrix[CUBE_VIEWS * k] * vec4(origin, 1.0);
+        cd[i] = u_shadow_matrix[CUBE_VIEWS * k] * vec4(dir, 0.0);
+    }
+#endif
+    vec3 L = vec3(0.0);
+    float T = 1.0;
+    for (int s = 0; s < steps; ++s) {
+        float t = (float(s) + jitter) * dt;
+        vec3 P = origin + dir * t;
+        vec3 S = 0.25 * u_ambient;
+#if NUM_LIGHTS > 0
+        for (int i = 0; i < NUM_LIGHTS; ++i) {
+            vec3 Ld;
+            vec3 E = light_incident(i, P, Ld);
+            float vis = 1.0;
+#ifdef USE_SHADOW_MAPS
+            int k = u_light_shadow_slot[i];
+            if (k >= 0) vis = shadow_map_visibility_march(k, P, c0[i] + t * cd[i]);
+#endif
+            S += (PI * henyey_greenstein(dot(dir, Ld), g) * vis) * E;
+        }
+#endif
+        L += T * sigma_s * through * S;
+        T *= step_t;
+    }
+    frag_color = vec4(L, T);
+}

@@ -1,0 +1,40 @@
+// lighting/lights.glsl -- the scene's lights as uniform arrays (NUM_LIGHTS of them,
+// ambient lights summed into u_ambient). All colours are linear and already
+// multiplied by the light's intensity.
+//   u_light_position[i]: xyz = position (point, spot) or the unit direction
+//                        towards the light (directional); w = 1 or 0.
+//   u_light_atten[i]:    (constant, linear, quadratic); (1, 0, 0) for directional.
+//   u_light_spot[i]:     xyz = unit spot axis, w = cos(outer half-angle);
+//                        w = -2 for lights without a cone.
+//   u_light_spot_inner[i]: cos(inner half-angle) (-1 without a cone).
+#ifndef NUM_LIGHTS
+#define NUM_LIGHTS 0
+#endif
+uniform vec3 u_ambient;
+#if NUM_LIGHTS > 0
+uniform vec4 u_light_position[NUM_LIGHTS];
+uniform vec3 u_light_color[NUM_LIGHTS];
+uniform vec3 u_light_atten[NUM_LIGHTS];
+uniform vec4 u_light_spot[NUM_LIGHTS];
+uniform float u_light_spot_inner[NUM_LIGHTS];
+#endif
+
+#if NUM_LIGHTS > 0
+// The light arriving at P from light i: colour * intensity * attenuation * spot
+// cone (radiance in gloam's units), and L, the unit direction from P towards it.
+vec3 light_incident(int i, vec3 P, out vec3 L) {
+    vec4 lp = u_light_position[i];
+    vec3 to_light = lp.xyz - P * lp.w;          // directional: w = 0
+    float d2 = dot(to_light, to_light);
+    float inv_d = inversesqrt(d2);
+    L = to_light * inv_d;
+    vec3 k = u_light_atten[i];
+    float d = d2 * inv_d;
+    float falloff = 1.0 / (k.x + k.y * d + k.z * d2);
+    // spot cone: smoothstep from the outer to the inner half-angle
+    vec4 spot = u_light_spot[i];
+    float cos_a = dot(-L, spot.xyz);
+    float t = clamp((cos_a - spot.w) / max(u_light_spot_inner[i] - spot.w, 1e-6), 0.0, 1.0);
+    return u_light_color[i] * (falloff * t * t * (3.0 - 2.0 * t));
+}
+#endif

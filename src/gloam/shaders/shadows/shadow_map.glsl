@@ -1,0 +1,258 @@
+// shadows/shadow_map.glsl -- the shadow buffer (shadow mapping) for directional, spot
+// and point lights, with hard, PCF and PCSS filters. Defines
+// shadow_map_visibility(k, P, N), the visibility of the light in slot k.
+//
+// Each shadowed light owns a slot k < SHADOW_SLOTS: one depth texture, bound
+// twice (u_shadow_cmp_k with hardware depth comparison, u_shadow_raw_k without,
+// for the PCSS blocker search). Directional and spot lights use one view, whose
+// coordinate comes interpolated from the vertex stage (v_shadow[k],
+// shadow_map_vertex.glsl); point lights use six 90-degree views packed in a 3x2
+// atlas, the face chosen per fragment by the major axis of P - light, which
+// stands in for a cube depth map (moderngl cannot attach a cube face to a
+// framebuffer). Compile-time per slot: SHADOW_FILTER_k (FILTER_HARD, _PCF, _PCSS)
+// and SHADOW_CUBE_k (1 for a point light), so a program carries only what its
+// lights use; radius and tap count stay uniforms.
+//
+// Per slot (arrays indexed by slot):
+//   u_shadow_params[k] x: constant bias (light depth), y: normal offset (texels),
+//                      z: filter (0 hard, 1 pcf, 2 pcss), w: taps
+//   u_shadow_size[k]   x: PCF radius (texels), y: light size (PCSS, see below),
+//                      z: near, w: far
+//   u_shadow_light[k]  xyz: light position (point, spot) / direction towards the light,
+//                      w: 1 perspective, 0 orthographic
+//   u_shadow_texel[k]  world size of one texel at unit distance (perspective) or
+//                      absolute (orthographic); scales the normal offset
+// Per view j = 6k + face: u_shadow_matrix[j] (world -> light clip), u_shadow_tile[j]
+// (atlas uv offset xy and scale zw).
+// u_poisson[MAX_TAPS]: a progressive Poisson disk (shadows.maps.poisson_disk):
+// every prefix of n taps is itself well spread, so the tap count is a uniform.
+//
+// PCF filters with a per-pixel rotated disk (interleaved gradient noise). No
+// "early bail" (a few taps deciding fully lit / shadowed pixels): measured on
+// llvmpipe, a per-pixel loop count doubles the cost instead of saving it.
+// PCSS follows Fernando, "Percentage-Closer Soft Shadows" (NVIDIA, 2005):
+// blocker search over the region the light's area subtends, penumbra width
+// w = size * (d_receiver - d_blocker) / d_blocker, then PCF of that width. One
+// refinement: a search tap counts as a blocker only if it lies inside the cone
+// from P to the light at its own depth (plain PCSS averages every nearer texel
+// of the search disc, which widens penumbrae; measured against the ray-traced
+// reference this brings the widths from +50 % to within a pixel).
+#ifndef SHADOW_SLOTS
+#define SHADOW_SLOTS 0
+#endif
+#define SHADOW_MAX_VIEWS (SHADOW_SLOTS * CUBE_VIEWS)
+
+#if SHADOW_SLOTS > 0
+#ifndef SHADOW_FROM_WORLD
+in vec4 v_shadow[SHADOW_SLOTS];
+in vec4 v_shadow_n[SHADOW_SLOTS];
+#endif
+uniform float u_shadow_texel[SHADOW_SLOTS];
+uniform vec4 u_shadow_params[SHADOW_SLOTS];
+uniform vec4 u_shadow_size[SHADOW_SLOTS];
+uniform vec4 u_shadow_light[SHADOW_SLOTS];
+uniform mat4 u_shadow_matrix[SHADOW_MAX_VIEWS];
+uniform vec4 u_shadow_tile[SHADOW_MAX_VIEWS];
+uniform vec2 u_poisson[MAX_TAPS];
+uniform sampler2DShadow u_shadow_cmp_0;
+uniform sampler2D u_shadow_raw_0;
+#endif
+#if SHADOW_SLOTS > 1
+uniform sampler2DShadow u_shadow_cmp_1;
+uniform sampler2D u_shadow_raw_1;
+#endif
+#if SHADOW_SLOTS > 2
+uniform sampler2DShadow u_shadow_cmp_2;
+uniform sampler2D u_shadow_raw_2;
+#endif
+#if SHADOW_SLOTS > 3
+uniform sampler2DShadow u_shadow_cmp_3;
+uniform sampler2D u_shadow_raw_3;
+#endif
+
+// Interleaved gradient noise (Jimenez 2014): a per-pixel rotation of the disk.
+float shadow_noise() {
+    return fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));
+}
+
+struct ShadowCoord {
+    vec2 uv;       // atlas uv
+    float depth;   // light depth of P in [0, 1]
+    vec4 tile;     // atlas tile: offset xy, scale zw
+    float z;       // linear light-space depth of P (world units)
+};
+
+float linear_depth(int k, float d) {
+    vec4 sz = u_shadow_size[k];
+    if (u_shadow_light[k].w < 0.5) return sz.z + d * (sz.w - sz.z);      // orthographic
+    float ndc = d * 2.0 - 1.0;
+    return 2.0 * sz.z * sz.w / (sz.w + sz.z - ndc * (sz.w - sz.z));   // perspective
+}
+
+// The light-clip position of P after the normal offset
+//   Po = P + N * normal_bias * texel(P) * max(sin(theta), 0.2)
+// (texel(P): world size of a shadow-map texel at P; theta: angle between N and L).
+// the point light's atlas view that sees direction d (major axis)
+int cube_face(vec3 d) {
+    vec3 a = abs(d);
+    if (a.x >= a.y && a.x >= a.z) return d.x > 0.0 ? 0 : 1;
+    if (a.y >= a.z) return d.y > 0.0 ? 2 : 3;
+    return d.z > 0.0 ? 4 : 5;
+}
+
+ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized) {
+    float n_len = length(N_unnormalized);
+    vec3 N = N_unnormalized / n_len;
+    vec4 light = u_shadow_light[k];
+    vec3 to_light = light.w > 0.5 ? light.xyz - P : light.xyz;
+    float dist = light.w > 0.5 ? length(to_light) : 1.0;
+    float ndl = dot(N, to_light) / max(length(to_light), 1e-20);
+    float sin_t = sqrt(max(1.0 - ndl * ndl, 0.0));
+    float offset = u_shadow_params[k].y * u_shadow_texel[k] * dist * max(sin_t, 0.2);
+    vec4 c;
+    int j = CUBE_VIEWS * k;
+    if (cube == 1) {
+        vec3 Po = P + N * offset;
+        j += cube_face(Po - light.xyz);
+        c = u_shadow_matrix[j] * vec4(Po, 1.0);
+    } else {
+#ifndef SHADOW_FROM_WORLD
+        c = v_shadow[k] + (offset / n_len) * v_shadow_n[k];
+#endif
+    }
+    c.xyz /= c.w;
+    ShadowCoord sc;
+    sc.tile = cube == 1 ? u_shadow_tile[j] : vec4(0.0, 0.0, 1.0, 1.0);
+    sc.uv = sc.tile.xy + (c.xy * 0.5 + 0.5) * sc.tile.zw;
+    sc.depth = c.z * 0.5 + 0.5 - u_shadow_params[k].x;
+    sc.z = c.z * 0.5 + 0.5;   // PCSS: made linear there (linear_depth)
+    return sc;
+}
+
+// keep filter taps inside the view's atlas tile (half a texel in)
+vec2 clamp_tile(vec2 uv, vec4 tile, vec2 texel) {
+    return clamp(uv, tile.xy + 0.5 * texel, tile.xy + tile.zw - 0.5 * texel);
+}
+
+float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int taps) {
+    vec2 texel = 1.0 / vec2(textureSize(cmp, 0));
+    float a = 6.2831853 * shadow_noise();
+    mat2 rot = mat2(cos(a), sin(a), -sin(a), cos(a));
+    float sum = 0.0;
+    for (int t = 0; t < taps; ++t) {
+        vec2 uv = clamp_tile(sc.uv + rot * u_poisson[t] * radius_texels * texel, sc.tile, texel);
+        sum += texture(cmp, vec3(uv, sc.depth));
+    }
+    return sum / float(taps);
+}
+
+// Light size as seen from the shadow map, for PCSS (u_shadow_size.y):
+// orthographic: tan(angle / 2) in world units per unit depth, divided by the
+// view width (uv per world unit); perspective: light radius / view width at unit
+// distance (uv * distance per world unit).
+float shadow_pcss(sampler2DShadow cmp, sampler2D raw, int k, ShadowCoord sc, int taps) {
+    vec2 texel = 1.0 / vec2(textureSize(cmp, 0));
+    bool persp = u_shadow_light[k].w > 0.5;
+    float size = u_shadow_size[k].y;
+    float near = u_shadow_size[k].z;
+    float zr = linear_depth(k, sc.z);
+    // 1. blocker search over the light's footprint on the near plane
+    float search = persp ? size * (zr - near) / (zr * near) : size * (zr - near);
+    // at most 48 texels (96 for a directional view, fitted tightly, so its texels are small)
+    search = clamp(search * sc.tile.z, texel.x, (persp ? 48.0 : 96.0) * texel.x);
+    float a = 6.2831853 * shadow_noise();
+    mat2 rot = mat2(cos(a), sin(a), -sin(a), cos(a));
+    float blockers = 0.0;
+    float zsum = 0.0;
+    for (int t = 0; t < taps; ++t) {
+        vec2 uv = clamp_tile(sc.uv + rot * u_poisson[t] * search, sc.tile, texel);
+        float d = textureLod(raw, uv, 0.0).r;
+        // a blocker only if it lies inside the cone from P to the light's disc at
+        // its own depth (the search radius is that cone's width at the near plane)
+        float zt = linear_depth(k, d);
+        float cone = (persp ? size * (zr - zt) / (zr * zt) : size * (zr - zt)) * sc.tile.z;
+        cone = max(cone, 1.5 * texel.x);   // an ideal (zero-size) light: a hard shadow
+        if (d < sc.depth && length(u_poisson[t]) * search <= cone) {
+            blockers += 1.0;
+            zsum += zt;
+        }
+    }
+    if (blockers == 0.0) return 1.0;
+    float zb = zsum / blockers;
+    // 2. penumbra width from similar triangles, in uv of the view
+    float w = persp ? size * (zr - zb) / zb / zr : size * (zr - zb);
+    float radius = max(w * sc.tile.z / texel.x, 0.5);
+    // 3. PCF of that width
+    return shadow_pcf(cmp, sc, min(radius, 128.0), taps);
+}
+
+float shadow_lookup(sampler2DShadow cmp, sampler2D raw, int k, int kind, int cube,
+                    vec3 P, vec3 N) {
+    ShadowCoord sc = shadow_coord(k, cube, P, N);
+    // outside a one-view buffer (a directional view fitted to the casters): lit
+    vec2 inside = step(vec2(0.0), sc.uv) * step(sc.uv, vec2(1.0));
+    if (cube == 0 && inside.x * inside.y == 0.0) return 1.0;
+    int taps = int(u_shadow_params[k].w);
+    float v = kind == FILTER_HARD ? texture(cmp, vec3(sc.uv, sc.depth))
+            : kind == FILTER_PCF ? shadow_pcf(cmp, sc, u_shadow_size[k].x, taps)
+            : shadow_pcss(cmp, raw, k, sc, taps);
+    return sc.depth >= 1.0 ? 1.0 : v;   // beyond the light's far plane: unshadowed
+}
+
+float shadow_map_visibility(int k, vec3 P, vec3 N) {
+#if SHADOW_SLOTS > 0
+    if (k == 0) return shadow_lookup(u_shadow_cmp_0, u_shadow_raw_0, 0, SHADOW_FILTER_0, SHADOW_CUBE_0,
+                                     P, N);
+#endif
+#if SHADOW_SLOTS > 1
+    if (k == 1) return shadow_lookup(u_shadow_cmp_1, u_shadow_raw_1, 1, SHADOW_FILTER_1, SHADOW_CUBE_1,
+                                     P, N);
+#endif
+#if SHADOW_SLOTS > 2
+    if (k == 2) return shadow_lookup(u_shadow_cmp_2, u_shadow_raw_2, 2, SHADOW_FILTER_2, SHADOW_CUBE_2,
+                                     P, N);
+#endif
+#if SHADOW_SLOTS > 3
+    if (k == 3) return shadow_lookup(u_shadow_cmp_3, u_shadow_raw_3, 3, SHADOW_FILTER_3, SHADOW_CUBE_3,
+                                     P, N);
+#endif
+    return 1.0;
+}
+
+// The volumetric march's lookup (volumetric.frag, compiled with
+// SHADOW_FROM_WORLD): slot k's visibility at a point P of the medium, no normal
+// offset. c: P's light-clip coordinate for one-view slots (the march steps it
+// linearly along the ray instead of multiplying a matrix per step); point
+// lights pick their face from P. One nearest depth test: the jitter and the
+// low-resolution march smooth the shafts' edges, at a quarter of the cost of a
+// bilinear compare. Outside the buffer's view, unshadowed.
+float shadow_march_lookup(sampler2D raw, int k, int cube, vec3 P, vec4 c) {
+    vec4 tile = vec4(0.0, 0.0, 1.0, 1.0);
+    if (cube == 1) {
+        int j = CUBE_VIEWS * k + cube_face(P - u_shadow_light[k].xyz);
+        c = u_shadow_matrix[j] * vec4(P, 1.0);
+        tile = u_shadow_tile[j];
+    }
+    if (c.w <= 0.0) return 1.0;   // behind the light's view
+    c.xyz /= c.w;
+    vec2 uv = c.xy * 0.5 + 0.5;
+    if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))) || c.z >= 1.0) return 1.0;
+    float depth = c.z * 0.5 + 0.5 - u_shadow_params[k].x;
+    return textureLod(raw, tile.xy + uv * tile.zw, 0.0).r >= depth ? 1.0 : 0.0;
+}
+
+float shadow_map_visibility_march(int k, vec3 P, vec4 c) {
+#if SHADOW_SLOTS > 0
+    if (k == 0) return shadow_march_lookup(u_shadow_raw_0, 0, SHADOW_CUBE_0, P, c);
+#endif
+#if SHADOW_SLOTS > 1
+    if (k == 1) return shadow_march_lookup(u_shadow_raw_1, 1, SHADOW_CUBE_1, P, c);
+#endif
+#if SHADOW_SLOTS > 2
+    if (k == 2) return shadow_march_lookup(u_shadow_raw_2, 2, SHADOW_CUBE_2, P, c);
+#endif
+#if SHADOW_SLOTS > 3
+    if (k == 3) return shadow_march_lookup(u_shadow_raw_3, 3, SHADOW_CUBE_3, P, c);
+#endif
+    return 1.0;
+}

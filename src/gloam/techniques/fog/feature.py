@@ -1,0 +1,172 @@
+"""Fog as a feature: the ``color`` hook of the camera pass (``fog/fog_color.glsl``)
+and the ``sky`` hook (``fog/fog_sky.glsl``), the fog table texture, and the
+volumetric passes.
+
+Volumetric fog, per frame: (1) the distance along each camera ray to the
+surface, at ``resolution`` x the image size (``core/distance.frag`` over the
+prepared draws); (2) the march, ``steps`` jittered steps per ray through each
+light's shadow buffer (``fog/volumetric.frag``, a screen pass); (3) a
+depth-aware 3 x 3 blur of the march; the camera pass composites it with a
+depth-aware upsample (``fog/fog.glsl``)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...colors import srgb_to_linear
+from ...constants import FogMode
+from ...core.feature import Contribution, Feature
+from ...core.frame import set_uniform
+from ...core.state import PassState
+from ...shaderlib import Plug
+from .reference import MODES, fog_table
+
+#: modes whose sky is exactly the fog colour (f = 0 at infinite distance)
+FLAT_SKY = ("linear", "exp", "exp2")
+HOOK_ORDER = 90  # the last colour hook: fog is seen over everything else
+
+
+class FogFeature(Feature):
+    name = "fog"
+    order = 90
+
+    def __init__(self, renderer) -> None:
+        super().__init__(renderer)
+        self._table: tuple[tuple, object, float] | None = None
+        self._targets: dict[tuple[int, int, int], list] = {}
+
+    def release(self) -> None:
+        if self._table is not None:
+            self._table[1].release()
+            self._table = None
+        for res in self._targets.values():
+            for x in res:
+                x.release()
+        self._targets.clear()
+
+    def active(self, scene) -> bool:
+        return scene.fog is not None
+
+    # --- per frame -------------------------------------------------------------------
+
+    def prepare(self, frame) -> None:
+        if frame.purpose != "image":
+            return
+        fog = frame.scene.fog
+        defines: dict[str, object] = {"USE_FOG": True, "FOG_MODE": MODES[fog.mode]}
+        if fog.distance == "planar":
+            defines["FOG_PLANAR"] = True
+        start, end, density = float(fog.start), float(fog.end), float(fog.density)
+        color = tuple(map(float, srgb_to_linear(fog.color)))
+        uniforms: dict[str, object] = {
+            "u_fog_color": color,
+            "u_fog_params": (start, end, density, 1.0),
+            "u_fog_height": (float(fog.height_falloff), float(fog.base_height)),
+        }
+        textures: dict[str, object] = {}
+        if fog.table:
+            key = (fog.mode, start, end, density)
+            if self._table is None or self._table[0] != key:
+                if self._table is not None:
+                    self._table[1].release()
+                values, rng = fog_table(fog.mode, start, end, density)
+                tex = self.renderer.ctx.texture((len(values), 1), 1, values.tobytes(), dtype="f4")
+                tex.repeat_x = tex.repeat_y = False
+                self._table = (key, tex, rng)
+            textures["u_fog_table"] = (self._table[1], "fog_table")
+            uniforms["u_fog_params"] = (start, end, density, self._table[2])
+            defines["FOG_TABLE"] = True
+        if fog.background and fog.mode in FLAT_SKY:
+            frame.clear_color = color  # the sky is the fog colour: no sky pass needed
+            frame.flat_sky = True
+        if fog.mode == "volumetric":
+            u, t = self._volumetric(frame)
+            uniforms.update(u)
+            textures.update(t)
+        frame.data[self.name] = (defines, uniforms, textures)
+
+    def contribute(self, frame, pass_name: str) -> Contribution | None:
+        got = frame.data.get(self.name)
+        if got is None:
+            return None
+        fog = frame.scene.fog
+        if pass_name == "forward":
+            return Contribution(
+                got[0], (Plug("color", "fog/fog_color.glsl", "fog_color", HOOK_ORDER),)
+            )
+        if pass_name == "sky" and fog.background and fog.mode not in FLAT_SKY:
+            return Contribution(got[0], (Plug("sky", "fog/fog_sky.glsl", "fog_sky", HOOK_ORDER),))
+        return None
+
+    def bind(self, frame, program, pass_name: str) -> None:
+        got = frame.data.get(self.name)
+        if got is None or pass_name not in ("forward", "sky"):
+            return
+        _d, uniforms, textures = got
+        for name, value in uniforms.items():
+            set_uniform(program, name, value)
+        for name, (tex, unit_name) in textures.items():
+            set_uniform(program, name, frame.units.bind(tex, unit_name))
+
+    # --- volumetric ------------------------------------------------------------------
+
+    def _volume_target(self, lw: int, lh: int, index: int = 0) -> list:
+        """[fbo, RGBA16F texture: rgb in-scattered light, a transmittance]; index 0
+        the march, 1 its blurred copy."""
+        t = self._targets.get((lw, lh, index))
+        if t is None:
+            ctx = self.renderer.ctx
+            tex = ctx.texture((lw, lh), 4, dtype="f2")
+            tex.repeat_x = tex.repeat_y = False
+            t = self._targets[(lw, lh, index)] = [ctx.framebuffer([tex]), tex]
+        return t
+
+    def _volumetric(self, frame) -> tuple[dict, dict]:
+        fog, r, ctx = frame.scene.fog, self.renderer, self.renderer.ctx
+        w, h = frame.width, frame.height
+        # at least 160 pixels across (a small image marched at a quarter would be blocky)
+        res = max(float(fog.resolution), min(1.0, 160.0 / w))
+        lw, lh = max(1, round(w * res)), max(1, round(h * res))
+        far = float(fog.max_distance or frame.camera.far)
+        # 1. distance to the surface along each ray (the sky: far)
+        fbo, dist_tex = r.float_target(lw, lh, 1)
+        fbo.use()
+        fbo.clear(far, 0.0, 0.0, 0.0, depth=1.0)
+        prog = frame.program("core/mesh.vert", "core/distance.frag", "distance")
+        frame.draw_batches(
+            prog, PassState((0, 0, lw, lh)), frame.batches(), per_object_culling=True
+        )
+        # 2. the march, through the shadow buffers
+        vfbo, vol = self._volume_target(lw, lh)
+        vfbo.use()
+        march = PassState((0, 0, lw, lh), depth_test=False)
+        march.apply(ctx)
+        prog = frame.program(
+            "core/fullscreen.vert", "fog/volumetric.frag", "volumetric", {"VIEW_RAY": True}
+        )
+        dist_tex.filter = (ctx.NEAREST, ctx.NEAREST)
+        dist_tex.repeat_x = dist_tex.repeat_y = False
+        set_uniform(prog, "u_vol_dist", frame.units.bind(dist_tex, "fog_dist"))
+        set_uniform(
+            prog,
+            "u_vol_params",
+            (float(fog.density), float(fog.albedo), float(fog.anisotropy), float(fog.steps)),
+        )
+        rng = np.random.default_rng(fog.seed)
+        set_uniform(prog, "u_vol_seed", tuple(map(float, rng.uniform(0, 1024, 2))))
+        frame.fullscreen(prog)
+        # 3. a depth-aware 3 x 3 blur of the jittered march, into a second target
+        bfbo, blurred = self._volume_target(lw, lh, 1)
+        bfbo.use()
+        march.apply(ctx)
+        prog = r.programs.get("core/fullscreen.vert", "fog/volumetric_blur.frag")
+        set_uniform(prog, "u_vol_raw", frame.units.bind(vol, "fog_volume"))
+        set_uniform(prog, "u_vol_dist", frame.units.bind(dist_tex, "fog_dist"))
+        frame.fullscreen(prog)
+        r.stats["volumetric_passes"] += 1
+        uniforms = {"u_vol_scale": (lw / w, lh / h), "u_vol_max": far}
+        textures = {"u_vol": (blurred, "fog_volume"), "u_vol_dist": (dist_tex, "fog_dist")}
+        return uniforms, textures
+
+
+assert FogMode.VOLUMETRIC == MODES["volumetric"]

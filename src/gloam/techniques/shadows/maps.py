@@ -1,0 +1,415 @@
+"""The shadow buffer (shadow mapping) for directional, spot and point lights.
+
+Per shadowed light, one depth texture rendered from the light (the lecture's
+"position a camera at the light source"): an orthographic view for directional
+lights, fitted to the shadow casters and receivers; a perspective view of the
+cone for spot lights; six 90-degree views in a 3x2 atlas for point lights.
+Buffers are cached: re-rendered only when the light or a shadow caster
+changes, never when only the camera moves ("in animations, shadow buffer
+loaded once"); ``Renderer.stats["shadow_passes"]`` counts the renders.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ...constants import CUBE_VIEWS, MAX_SHADOW_MAPS, MAX_TAPS, ShadowFilter
+from ...core.frame import set_uniform
+from ...core.state import PassState
+from ...errors import GloamError
+from ...transforms import look_at, orthographic, perspective
+
+#: buffers kept per light: a frame and its environment captures (which leave the
+#: reflective object out, so see other casters) each keep theirs
+MAPS_PER_LIGHT = 2
+FILTERS = {f.name.lower(): int(f) for f in ShadowFilter}
+
+
+def poisson_disk(n: int = MAX_TAPS, seed: int = 7, candidates: int = 64) -> np.ndarray:
+    """A progressive Poisson disk in the unit disk: (n, 2), every prefix well spread.
+
+    Mitchell's best-candidate algorithm: each new point is, of ``candidates x
+    (points so far)`` uniform candidates, the one farthest from the points so
+    far. So the first m taps of the filter (m is a uniform) cover the disk too.
+    Scaled so the full set's mean r^2 is 1/2, that of the uniform unit disk."""
+    rng = np.random.default_rng(seed)
+
+    def uniform(m: int) -> np.ndarray:
+        r, a = np.sqrt(rng.random(m)), 2 * np.pi * rng.random(m)
+        return np.stack([r * np.cos(a), r * np.sin(a)], 1)
+
+    pts = [uniform(1)[0]]
+    while len(pts) < n:
+        c = uniform(candidates * len(pts))
+        d = np.linalg.norm(c[:, None] - np.array(pts)[None], axis=2).min(1)
+        pts.append(c[np.argmax(d)])
+    p = np.array(pts)
+    return p * math.sqrt(0.5 / (p**2).sum(1).mean())
+
+
+POISSON_DISK = poisson_disk()
+# cube faces: (direction, up) -- the face is chosen by the major axis of P - light
+CUBE_FACES = (
+    ((1, 0, 0), (0, -1, 0)),
+    ((-1, 0, 0), (0, -1, 0)),
+    ((0, 1, 0), (0, 0, 1)),
+    ((0, -1, 0), (0, 0, -1)),
+    ((0, 0, 1), (0, -1, 0)),
+    ((0, 0, -1), (0, -1, 0)),
+)
+
+
+def _corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    return np.array(
+        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
+
+
+def world_bounds(part, model: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The world box of a mesh part under its world matrix."""
+    lo, hi = part.bounds()
+    c = _corners(lo.astype(float), hi.astype(float))
+    w = c @ model[:3, :3].T + model[:3, 3]
+    return w.min(0), w.max(0)
+
+
+@dataclass
+class Drawn:
+    """A drawn mesh part as the shadow code sees it: its object, world matrix and box."""
+
+    obj: object
+    model: np.ndarray
+    bounds: tuple[np.ndarray, np.ndarray]
+
+
+def drawn(frame) -> list[Drawn]:
+    """Every mesh part this frame draws (the excluded objects left out)."""
+    objs = frame.scene.objects
+    return [
+        Drawn(objs[i], model, world_bounds(gpu.part, model))
+        for i, gpu, model in frame.table.entries()
+        if i not in frame.exclude
+    ]
+
+
+def _any_up(d: np.ndarray) -> np.ndarray:
+    return (
+        np.array([0.0, 0.0, 1.0])
+        if abs(d[1]) > 0.99 * np.linalg.norm(d)
+        else np.array([0.0, 1.0, 0.0])
+    )
+
+
+@dataclass
+class ShadowView:
+    view: np.ndarray
+    proj: np.ndarray
+    tile: tuple[float, float, float, float]  # atlas uv offset xy, scale zw
+    viewport: tuple[int, int, int, int]
+
+
+@dataclass
+class LightFrustum:
+    """Where a light's shadow buffer looks from: its views and depth range."""
+
+    views: list[ShadowView]
+    perspective: bool
+    near: float
+    far: float
+    texel: float  # world size of a texel: per unit distance (perspective) or absolute
+    light_size: float  # PCSS light size in the view's uv units (see shadow_map.glsl)
+    atlas: tuple[int, int]  # texture size (w, h)
+    light_vec: tuple[float, float, float]  # position, or direction towards the light
+
+
+def fit_bounds(light, casters, bounds):
+    """The caster bounds a directional light's view is fitted to: without floors.
+
+    A flat caster (a ``plane``, or a box thin along an axis) that faces the light
+    with every other caster on its lit side (a ground) can shadow nothing but what
+    lies behind it, and itself never:
+    leaving it out of the fit spends the buffer's texels on the objects instead of
+    the whole ground. Ground points outside the fitted view are unshadowed
+    (shadow_map.glsl), which is exact: no caster is above them."""
+    if light.type != "directional" or len(casters) < 2:
+        return bounds
+    from ...lights import homogeneous_light
+
+    towards = homogeneous_light(light)[:3]
+    keep = []
+    for k, (d, b) in enumerate(zip(casters, bounds, strict=True)):
+        p = _floor_plane(d, b, towards)
+        if p is not None:
+            others = [_corners(*o) for j, o in enumerate(bounds) if j != k]
+            if all((c @ p[:3] + p[3] >= -1e-6).all() for c in others):
+                continue  # every other caster is on its lit side: a floor
+        keep.append(b)
+    return keep or bounds
+
+
+def _floor_plane(draw, bounds, towards):
+    """The lit face's plane of a flat caster facing the light (a ``plane``
+    primitive, or anything whose world box is thin along an axis), else None."""
+    if isinstance(draw.obj.mesh, str) and draw.obj.mesh == "plane":
+        from .planar import receiver_plane
+
+        p = receiver_plane(draw.model)
+        return p if p[:3] @ towards > 0 else None
+    lo, hi = bounds
+    ext = hi - lo
+    a = int(np.argmin(ext))
+    if ext[a] > 1e-3 * ext.max() or abs(towards[a]) < 1e-6:
+        return None
+    n = np.zeros(3)
+    n[a] = 1.0 if towards[a] > 0 else -1.0
+    top = hi[a] if n[a] > 0 else lo[a]
+    return np.array([*n, -n[a] * top])
+
+
+def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
+    """The shadow views of a light, fitted to the casters' and receivers' bounds."""
+    los = np.array([b[0] for b in casters + receivers])
+    his = np.array([b[1] for b in casters + receivers])
+    all_corners = _corners(los.min(0), his.max(0))
+    if light.type == "directional":
+        d = np.asarray(light.direction, float)
+        d /= np.linalg.norm(d)
+        centre = (los.min(0) + his.max(0)) / 2
+        radius = np.linalg.norm(his.max(0) - los.min(0)) / 2 + 1e-3
+        view = look_at(centre - d * radius * 2, centre, _any_up(d))
+
+        def extent(bounds):
+            pts = np.concatenate([_corners(lo, hi) for lo, hi in bounds])
+            e = pts @ view[:3, :3].T + view[:3, 3]
+            return e.min(0), e.max(0)
+
+        clo, chi = extent(casters)
+        rlo, rhi = extent(receivers) if receivers else (clo, chi)
+        lo = np.maximum(clo, rlo)[:2]
+        hi = np.minimum(chi, rhi)[:2]
+        if (hi <= lo).any():  # casters and receivers do not overlap: any small box
+            lo, hi = clo[:2], chi[:2]
+        alo, ahi = extent([(los.min(0), his.max(0))])
+        # margin: 1 %, the filter kernel (up to 16 texels), and the penumbra of the
+        # sun's disc across the scene's depth (soft edges reach past the casters)
+        tan_half = math.tan(math.radians(light.angle) / 2)
+        span = float((hi - lo).max())
+        pad = span * (0.01 + 16.0 / size) + tan_half * float(ahi[2] - alo[2]) + 1e-4
+        lo, hi = lo - pad, hi + pad
+        near, far = max(-ahi[2] - radius * 0.01, 1e-4), -alo[2] + radius * 0.01
+        proj = orthographic(lo[0], hi[0], lo[1], hi[1], near, far)
+        width = float(max(hi[0] - lo[0], hi[1] - lo[1]))
+        if hi[0] - lo[0] != hi[1] - lo[1]:  # square texels: grow the short side
+            c = (lo + hi) / 2
+            lo, hi = c - width / 2, c + width / 2
+            proj = orthographic(lo[0], hi[0], lo[1], hi[1], near, far)
+        return LightFrustum(
+            [ShadowView(view, proj, (0, 0, 1, 1), (0, 0, size, size))],
+            False,
+            near,
+            far,
+            width / size,
+            tan_half / width,
+            (size, size),
+            tuple(-d),
+        )
+    pos = np.asarray(light.position, float)
+    dists = np.linalg.norm(all_corners - pos, axis=1)
+    far = float(dists.max()) * 1.05 + 1e-3
+    # near: the closest caster (distance from the light to its box), for depth
+    # precision and the PCSS blocker search; never below far / 1000. The near
+    # plane cuts the view axis: a point at distance r inside a frustum of
+    # half-angle a can be as close as r cos(a) along it (a = 45 deg per cube face).
+    to_box = [np.linalg.norm(np.maximum(np.maximum(lo - pos, 0), pos - hi)) for lo, hi in casters]
+    half = (
+        math.radians(min(light.outer + 1.0, 89.0))
+        if light.type == "spot"
+        else math.atan(math.sqrt(2.0))
+    )  # a cube face's corner direction is 54.7 deg off its axis
+    near = max(min(to_box) * math.cos(half) * 0.95, far * 1e-3, 1e-3)
+    if light.type == "spot":
+        axis = np.asarray(light.axis(), float)
+        fov = min(2 * light.outer + 2.0, 179.0)
+        view = look_at(pos, pos + axis, _any_up(axis))
+        proj = perspective(fov, 1.0, near, far)
+        half = math.tan(math.radians(fov) / 2)
+        return LightFrustum(
+            [ShadowView(view, proj, (0, 0, 1, 1), (0, 0, size, size))],
+            True,
+            near,
+            far,
+            2 * half / size,
+            light.radius / (2 * half),
+            (size, size),
+            tuple(pos),
+        )
+    proj = perspective(90.0, 1.0, near, far)
+    views = []
+    for k, (d, up) in enumerate(CUBE_FACES):
+        tx, ty = k % 3, k // 3
+        view = look_at(pos, pos + np.asarray(d, float), up)
+        views.append(
+            ShadowView(
+                view, proj, (tx / 3, ty / 2, 1 / 3, 1 / 2), (tx * size, ty * size, size, size)
+            )
+        )
+    return LightFrustum(
+        views, True, near, far, 2.0 / size, light.radius / 2.0, (3 * size, 2 * size), tuple(pos)
+    )
+
+
+@dataclass
+class ShadowMap:
+    """One light's shadow buffer and its GL objects."""
+
+    key: str
+    frustum: LightFrustum
+    texture: object
+    fbo: object
+    cmp: object  # sampler with depth comparison
+    raw: object  # sampler returning depth
+    shadow: object  # the light's Shadow settings
+    extra: list = field(default_factory=list)
+
+    def release(self) -> None:
+        for r in (self.cmp, self.raw, self.fbo, self.texture, *self.extra):
+            r.release()
+
+
+class ShadowMaps:
+    """The renderer's shadow buffers, one per shadow-mapped light, cached."""
+
+    def __init__(self, renderer) -> None:
+        self.r = renderer
+        #: light index -> {cache key: map}, the most recently used last
+        self.maps: dict[int, dict[str, ShadowMap]] = {}
+
+    def release(self) -> None:
+        for cached in self.maps.values():
+            for m in cached.values():
+                m.release()
+        self.maps.clear()
+
+    def update(self, frame) -> list[tuple[int, ShadowMap]]:
+        """Render the shadow buffers that are out of date; (light index, map) per slot.
+
+        A buffer depends on its light and on the casters: it is kept while the
+        prepared draws' casters are unchanged (the table's caster revision) and
+        the frame leaves out the same objects, whatever the camera does."""
+        scene = frame.scene
+        lights = [
+            (i, light)
+            for i, light in enumerate(scene.lights)
+            if getattr(light, "shadow", None) is not None and light.shadow.technique == "map"
+        ]
+        if len(lights) > MAX_SHADOW_MAPS:
+            raise GloamError(
+                f"{scene.source}: at most {MAX_SHADOW_MAPS} lights with technique 'map', "
+                f"got {len(lights)}"
+            )
+        signature = f"{id(frame.table)}:{frame.table.caster_revision}:{sorted(frame.exclude)}"
+        parts = None  # the world boxes: only when a buffer is re-rendered
+        out = []
+        for i, light in lights:
+            sh = light.shadow
+            limit = int(self.r.max_texture_size)
+            atlas = sh.size * (3 if light.type == "point" else 1)
+            if atlas > limit:
+                what = "3 x size (point-light atlas)" if light.type == "point" else "size"
+                raise GloamError(
+                    f"{scene.source}: lights[{i}].shadow.size: {what} = {atlas} exceeds this "
+                    f"GL's maximum texture size {limit}"
+                )
+            key = light.model_dump_json() + signature
+            cached = self.maps.setdefault(i, {})
+            m = cached.pop(key, None)
+            if m is None:
+                if parts is None:
+                    parts = drawn(frame)
+                casters = [d for d in parts if d.obj.cast_shadows]
+                if not casters:
+                    continue
+                receivers = [d.bounds for d in parts if d.obj.receive_shadows]
+                m = self._render(frame, light, key, casters, receivers)
+            cached[key] = m  # most recent last
+            while len(cached) > MAPS_PER_LIGHT:  # the least recently used goes
+                cached.pop(next(iter(cached))).release()
+            out.append((i, m))
+        for i in [k for k in self.maps if k not in dict(lights)]:
+            for m in self.maps.pop(i).values():
+                m.release()
+        return out
+
+    def _render(self, frame, light, key, casters: list[Drawn], receivers) -> ShadowMap:
+        ctx = self.r.ctx
+        sh = light.shadow
+        caster_bounds = [d.bounds for d in casters]
+        fit = fit_bounds(light, casters, caster_bounds)
+        fr = light_frustum(light, sh.size, fit, receivers)
+        tex = ctx.depth_texture(fr.atlas)
+        fbo = ctx.framebuffer(depth_attachment=tex)
+        cmp = ctx.sampler(texture=tex, compare_func="<=", repeat_x=False, repeat_y=False)
+        raw = ctx.sampler(
+            texture=tex,
+            compare_func="",
+            filter=(ctx.NEAREST, ctx.NEAREST),
+            repeat_x=False,
+            repeat_y=False,
+        )
+        prog = self.r.programs.get("core/depth.vert", "core/depth.frag")
+        fbo.use()
+        fbo.clear(depth=1.0)  # the lecture: initialize each element to 1.0
+        offset = (sh.slope_bias, 1.0 if sh.slope_bias > 0 else 0.0)
+        batches = list(frame.batches(casters_only=True))
+        for v in fr.views:
+            state = PassState(v.viewport, cull=sh.cull, polygon_offset=offset, scissor=v.viewport)
+            set_uniform(prog, "u_view", v.view)
+            set_uniform(prog, "u_proj", v.proj)
+            frame.draw_batches(prog, state, batches)
+        PassState(v.viewport).apply(ctx)  # offset and scissor off again
+        self.r.stats["shadow_passes"] += 1
+        return ShadowMap(key, fr, tex, fbo, cmp, raw, sh)
+
+    def uniforms(self, slots: list[tuple[int, ShadowMap]], units) -> dict[str, object]:
+        """Uniform values for shadows/shadow_map.glsl; each slot's two samplers bound
+        at the units named shadow_cmp_k and shadow_raw_k.
+
+        Slot k's views are at 6k .. 6k + 5 of the view arrays."""
+        faces, params, sizes, lightv, texel = [], [], [], [], []
+        mats = np.zeros((CUBE_VIEWS * len(slots), 4, 4), "f4")
+        tiles = np.zeros((CUBE_VIEWS * len(slots), 4), "f4")
+        u: dict[str, object] = {}
+        for k, (_i, m) in enumerate(slots):
+            fr, sh = m.frustum, m.shadow
+            faces.append(len(fr.views))
+            taps = 1 if sh.filter == "hard" else min(sh.samples, MAX_TAPS)
+            params.append((sh.bias, sh.normal_bias, FILTERS[sh.filter], taps))
+            sizes.append((sh.pcf_radius, fr.light_size, fr.near, fr.far))
+            lightv.append((*fr.light_vec, 1.0 if fr.perspective else 0.0))
+            texel.append(fr.texel)
+            for f, v in enumerate(fr.views):
+                mats[CUBE_VIEWS * k + f] = (v.proj @ v.view).T
+                tiles[CUBE_VIEWS * k + f] = v.tile
+            u[f"u_shadow_cmp_{k}"] = units.bind(m.cmp, f"shadow_cmp_{k}")
+            u[f"u_shadow_raw_{k}"] = units.bind(m.raw, f"shadow_raw_{k}")
+        if slots:
+            u["u_shadow_faces"] = np.array(faces, "i4").tobytes()
+            u["u_shadow_params"] = np.array(params, "f4").tobytes()
+            u["u_shadow_size"] = np.array(sizes, "f4").tobytes()
+            u["u_shadow_light"] = np.array(lightv, "f4").tobytes()
+            u["u_shadow_texel"] = np.array(texel, "f4").tobytes()
+            u["u_shadow_matrix"] = mats.tobytes()
+            u["u_shadow_tile"] = tiles.tobytes()
+            u["u_poisson"] = POISSON_DISK.astype("f4").tobytes()
+        return u
+
+    def defines(self, slots: list[tuple[int, ShadowMap]]) -> dict[str, object]:
+        """Compile-time per slot: its filter and whether it is a point light's atlas."""
+        d: dict[str, object] = {"USE_SHADOW_MAPS": True, "SHADOW_SLOTS": len(slots)}
+        for k, (_i, m) in enumerate(slots):
+            d[f"SHADOW_FILTER_{k}"] = FILTERS[m.shadow.filter]
+            d[f"SHADOW_CUBE_{k}"] = int(len(m.frustum.views) == CUBE_VIEWS)
+        return d
