@@ -192,12 +192,51 @@ def _orient_outward(idx: np.ndarray, pos: np.ndarray, nrm: np.ndarray) -> np.nda
 
 
 def primitive(name: str, **params) -> MeshPart:
+    """A primitive of the given sizes. The topology (indices, normals, UVs, the
+    winding check) is made once per shape and resolution and shared; only the
+    positions are computed per size (many objects of distinct sizes stay cheap)."""
     params = {k: v for k, v in params.items() if v is not None}
-    part = {"plane": plane, "cube": cube, "sphere": sphere, "cylinder": cylinder, "torus": torus}[
-        name
-    ](**params)
-    part.indices = _orient_outward(part.indices, part.positions, part.normals)
-    return part
+    sizes = {k: params.pop(k) for k in ("size", "radius", "height", "tube") if k in params}
+    t = _template(name, tuple(sorted(params.items())))
+    if name in ("plane", "cube"):
+        pos = t.positions * np.float32(sizes.get("size", 1.0))
+    elif name == "sphere":
+        pos = t.positions * np.float32(sizes.get("radius", 0.5))
+    elif name == "cylinder":
+        r, h = sizes.get("radius", 0.5), sizes.get("height", 1.0)
+        pos = t.positions * np.array([r, h, r], np.float32)
+    else:  # torus: the tube's centre circle times radius, plus its normal times tube
+        centre = t.positions - t.normals  # the unit template has radius 1, tube 1
+        pos = centre * np.float32(sizes.get("radius", 1.0)) + t.normals * np.float32(
+            sizes.get("tube", 0.25)
+        )
+    return MeshPart(
+        positions=np.ascontiguousarray(pos, dtype=np.float32),
+        normals=t.normals,
+        indices=t.indices,
+        uvs=t.uvs,
+    )
+
+
+_TEMPLATES: dict[tuple, MeshPart] = {}
+
+
+def _template(name: str, shape: tuple) -> MeshPart:
+    """The unit-size primitive (size 1, radius 1, height 1, tube 1) of a shape."""
+    key = (name, shape)
+    t = _TEMPLATES.get(key)
+    if t is None:
+        make = {"plane": plane, "cube": cube, "sphere": sphere, "cylinder": cylinder,
+                "torus": torus}[name]  # fmt: skip
+        unit = {"plane": {"size": 1.0}, "cube": {"size": 1.0}, "sphere": {"radius": 1.0},
+                "cylinder": {"radius": 1.0, "height": 1.0},
+                "torus": {"radius": 1.0, "tube": 1.0}}[name]  # fmt: skip
+        part = make(**unit, **dict(shape))
+        part.indices = _orient_outward(part.indices, part.positions, part.normals)
+        for a in (part.positions, part.normals, part.indices, part.uvs):
+            a.setflags(write=False)
+        t = _TEMPLATES[key] = part
+    return t
 
 
 # --- normals --------------------------------------------------------------------

@@ -73,13 +73,16 @@ class MeshCache:
         self.ctx = ctx
         self._parts: dict[tuple, list[GpuMesh]] = {}
         self._variants: dict[tuple, GpuMesh] = {}
+        self.pools: dict[tuple, object] = {}  # vertex layout -> MeshPool
+
+    def _upload(self, part: MeshPart) -> GpuMesh:
+        return GpuMesh.upload(self.pools, self.ctx, part)
 
     def parts(self, scene, index: int, obj) -> list[GpuMesh]:
         key = mesh_key(scene, obj)
         parts = self._parts.get(key)
         if parts is None:
-            cpu = object_parts(scene, index, obj)
-            parts = self._parts[key] = [GpuMesh.upload(self.ctx, p) for p in cpu]
+            parts = self._parts[key] = [self._upload(p) for p in object_parts(scene, index, obj)]
         return parts
 
     def variant(self, key, gpu: GpuMesh, make) -> GpuMesh:
@@ -88,18 +91,21 @@ class MeshCache:
         v = self._variants.get(k)
         if v is None:
             part = make(gpu.part)
-            v = self._variants[k] = gpu if part is gpu.part else GpuMesh.upload(self.ctx, part)
+            v = self._variants[k] = gpu if part is gpu.part else self._upload(part)
         return v
+
+    def flush(self) -> None:
+        """Upload the staged parts (before anything draws them)."""
+        for pool in self.pools.values():
+            pool.flush()
 
     def __len__(self) -> int:
         return len(self._parts)
 
     def release(self) -> None:
-        seen = set()
-        for g in [*(g for parts in self._parts.values() for g in parts), *self._variants.values()]:
-            if id(g) not in seen:
-                seen.add(id(g))
-                g.release()
+        for pool in self.pools.values():
+            pool.release()
+        self.pools.clear()
         self._parts.clear()
         self._variants.clear()
 
@@ -130,6 +136,7 @@ class Renderer:
         self._float_targets: OrderedDict[tuple, list] = OrderedDict()
         self._empty_vaos: dict[int, object] = {}
         self._closed = False
+        self._warned_for: tuple | None = None
         self.features = []
         self.table = DrawTable(self)
         for cls in [*default_feature_classes(), *features]:
@@ -316,7 +323,12 @@ class Renderer:
         return out
 
     def _warn_about(self, scene: Scene, camera: Camera) -> None:
-        """Likely mistakes that still render: warned once each (GloamWarning)."""
+        """Likely mistakes that still render: warned once each (GloamWarning).
+        Looked at again only when the draws or the camera changed."""
+        key = (id(self.table), self.table.revision, tuple(camera.position), scene.source)
+        if key == self._warned_for:
+            return
+        self._warned_for = key
         objs = scene.objects
         visible = [o for o in objs if o.visible]
         if not visible:
@@ -390,12 +402,11 @@ class Renderer:
         if shading == "bare":
             bare = self.programs.get("core/mesh.vert", "core/bare.frag")
             frame.bind(bare, "bare")
-            frame.draw_batches(bare, camera_state, frame.batches(), per_object_culling=True)
+            frame.draw_batches(bare, camera_state, per_object_culling=True)
         else:
             frame.draw_batches(
                 None,
                 camera_state,
-                frame.batches(),
                 per_object_culling=True,
                 program_for=lambda b: frame.mesh_program("forward", b, FORWARD),
                 before_draw=bind_dynamic,
@@ -438,6 +449,7 @@ class Renderer:
         self._activate()
         w, h, _ = self._settings(scene, width, height, 1)
         camera = _checked_camera(camera or scene.camera)
+        self.table.sync(scene)
         frame = Frame(self, scene, camera, w, h, 1, purpose="aovs", aov_names=tuple(names))
         ctx = self.ctx
         fbo, depth_tex, *others = self.float_target(w, h, 4)
@@ -447,7 +459,6 @@ class Renderer:
         frame.draw_batches(
             None,
             state,
-            frame.batches(),
             per_object_culling=True,
             program_for=lambda b: frame.mesh_program("aov", b, "core/aov.frag"),
         )
@@ -485,7 +496,7 @@ class Renderer:
                 prog["u_visibility_light"].value = k
                 return prog
 
-            frame.draw_batches(None, PassState((0, 0, w, h)), frame.batches(),
+            frame.draw_batches(None, PassState((0, 0, w, h)),
                                per_object_culling=True, program_for=program_for)  # fmt: skip
             vis = np.frombuffer(tex.read(), "f4").reshape(h, w)[::-1]
             out[f"visibility{index}"] = np.where(covered, vis, 1.0).astype("f4")

@@ -10,7 +10,7 @@ from __future__ import annotations
 import itertools
 import math
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, ClassVar, Literal, Union
 
 from pydantic import (
     BaseModel,
@@ -61,6 +61,19 @@ class _FriendlyErrors(type(BaseModel)):
 
 
 _revisions = itertools.count(1)
+#: bumped when any scene object or material is made or changed (not on copies)
+_object_generation = [0]
+
+
+def _next_revision() -> int:
+    return next(_revisions)
+
+
+def object_generation() -> int:
+    """A number that changes whenever any SceneObject or Material is created or
+    assigned to: unchanged, no object of any scene changed (the renderer's quick
+    check before it compares revisions object by object)."""
+    return _object_generation[0]
 
 
 class Model(BaseModel, metaclass=_FriendlyErrors):
@@ -75,7 +88,13 @@ class Model(BaseModel, metaclass=_FriendlyErrors):
     since the last frame (its prepared draws are kept)."""
 
     model_config = ConfigDict(extra="forbid", validate_assignment=True)
-    _rev: int = PrivateAttr(default_factory=lambda: next(_revisions))
+    _rev: int = PrivateAttr(default_factory=_next_revision)
+    #: SceneObject and Material: creating or changing one bumps object_generation()
+    _tracks_objects: ClassVar[bool] = False
+
+    def model_post_init(self, context) -> None:
+        if type(self)._tracks_objects:
+            _object_generation[0] += 1
 
     def __setattr__(self, name: str, value) -> None:
         try:
@@ -83,7 +102,9 @@ class Model(BaseModel, metaclass=_FriendlyErrors):
         except ValidationError as exc:
             raise _scene_error(exc, type(self).__name__) from None
         if not name.startswith("_"):
-            self.__pydantic_private__["_rev"] = next(_revisions)
+            self.__pydantic_private__["_rev"] = _next_revision()
+            if type(self)._tracks_objects:
+                _object_generation[0] += 1
 
     @property
     def revision(self) -> int:
@@ -290,6 +311,8 @@ Light = Annotated[
 class Material(Model):
     """Blinn-Phong material. Colours are sRGB."""
 
+    _tracks_objects: ClassVar[bool] = True
+
     ambient: Color | None = Field(None, description="ambient reflectance; default = diffuse")
     diffuse: Color = (0.8, 0.8, 0.8)
     texture: str | None = Field(None, description="sRGB diffuse texture, multiplies diffuse")
@@ -363,6 +386,7 @@ MeshSpec = Annotated[
 
 
 class SceneObject(Model):
+    _tracks_objects: ClassVar[bool] = True
     name: str | None = None
     mesh: MeshSpec = Field(
         description="primitive name (plane, cube, sphere, cylinder, torus) or a path; "

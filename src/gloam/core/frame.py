@@ -76,8 +76,7 @@ class Frame:
         self.aov_names = aov_names
         self.view = cam.view_matrix(camera)
         self.proj = cam.projection_matrix(camera, width / height)
-        self.table = renderer.table
-        self.table.sync(scene)
+        self.table = renderer.table  # synced by the renderer for this scene
         self.features = [] if shading == "bare" else renderer.active_features(scene)
         #: what features keep for this frame, by feature name
         self.data: dict[str, object] = {}
@@ -97,6 +96,7 @@ class Frame:
             "u_background": self.clear_color,
         }
         self._contributions: dict[str, tuple[dict, tuple[Plug, ...]]] = {}
+        self._pass_keys: dict[str, tuple] = {}
         self._bound: set[tuple[str, int]] = set()
 
     # --- features' contributions ------------------------------------------------------
@@ -146,7 +146,29 @@ class Frame:
 
     def mesh_program(self, pass_name: str, batch, fragment: str, extra_defines=None):
         """The program that draws ``batch`` in ``pass_name``: the frame's, the
-        batch's and (for dynamic draws) this frame's per-draw contributions."""
+        batch's and (for dynamic draws) this frame's per-draw contributions.
+        Kept on the batch by (pass, fragment, the frame's contributions) when the
+        batch has no per-frame contributions."""
+        cacheable = not batch.dynamic
+        if cacheable:
+            key = (pass_name, fragment, self._pass_key(pass_name), _frozen(extra_defines))
+            prog = batch.programs.get(key)
+            if prog is not None:
+                self.bind(prog, pass_name)
+                return prog
+        prog = self._mesh_program(pass_name, batch, fragment, extra_defines)
+        if cacheable:
+            batch.programs[key] = prog
+        return prog
+
+    def _pass_key(self, pass_name: str) -> tuple:
+        got = self._pass_keys.get(pass_name)
+        if got is None:
+            d, p = self.contributions(pass_name)
+            got = self._pass_keys[pass_name] = (tuple(sorted(d.items())), p)
+        return got
+
+    def _mesh_program(self, pass_name: str, batch, fragment: str, extra_defines=None):
         defines, plugs = batch.static_key(pass_name)
         d = dict(defines)
         p = list(plugs)
@@ -160,37 +182,29 @@ class Frame:
 
     # --- drawing ----------------------------------------------------------------------
 
-    def batches(self, casters_only: bool = False):
-        """The prepared batches this frame draws (without the excluded objects)."""
-        for b in self.table.batches:
-            if casters_only and not b.cast_shadows:
-                continue
-            if self.exclude and not self.exclude.isdisjoint(b.objects):
-                if b.count > 1:  # never happens: an excludable object has a batch of its own
-                    raise RuntimeError("an excluded object shares an instanced batch")
-                continue
-            yield b
-
-    def draw_batches(self, prog, state: PassState, batches=None, per_object_culling=False,
-                     program_for=None, before_draw=None) -> int:  # fmt: skip
-        """Draw ``batches`` (default: all) with ``prog`` (or ``program_for(batch)``)
-        in ``state``. ``per_object_culling``: single-sided materials cull back
-        faces (camera passes); otherwise the state's culling applies to all.
-        Mirroring transforms flip the winding (front_face) either way. Returns
-        the number of draw calls."""
+    def draw_batches(self, prog, state: PassState, casters_only: bool = False,
+                     per_object_culling: bool = False, program_for=None,
+                     before_draw=None) -> int:  # fmt: skip
+        """Draw the prepared batches (the excluded objects left out; ``casters_only``:
+        the shadow casters) with ``prog`` (or ``program_for(batch)``) in ``state``.
+        ``per_object_culling``: single-sided materials cull back faces (camera
+        passes); otherwise the state's culling applies to all. Mirroring
+        transforms flip the winding (front_face) either way. Batches without
+        per-frame work go in multi-draw groups. Returns the number of draw calls."""
         ctx = self.ctx
         state.apply(ctx)
         cull_now, front_now = state.cull, state.front_face
         units = self.units
+        table = self.table
         calls = 0
-        for b in self.table.batches if batches is None else batches:
+        for item in table.drawables(self.exclude, casters_only):
+            b = item.first if hasattr(item, "commands") else item
             p = program_for(b) if program_for is not None else prog
             if p is None:
                 continue
             for name, tex in b.textures.items():
                 if name in p:
-                    unit = units.bind(tex, name)
-                    p[name].value = unit
+                    p[name].value = units.bind(tex, name)
             if before_draw is not None:
                 before_draw(p, b)
             cull = ("none" if b.double_sided else "back") if per_object_culling else state.cull
@@ -205,7 +219,7 @@ class Frame:
             if front != front_now:
                 ctx.front_face = front
                 front_now = front
-            self.table.vao(b, p).render(instances=b.count)
+            table.draw(item, p)
             calls += 1
         ctx.front_face = "ccw"
         self.renderer.stats["draws"] += calls
@@ -231,6 +245,10 @@ class Frame:
         return self.renderer.render_aovs(
             self.scene, names, self.camera, width=self.width, height=self.height
         )
+
+
+def _frozen(d) -> tuple:
+    return tuple(sorted(d.items())) if d else ()
 
 
 def _ordered(plugs: list[Plug]) -> tuple[Plug, ...]:

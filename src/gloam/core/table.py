@@ -26,6 +26,7 @@ from ..colors import srgb_to_linear
 from ..constants import OBJECT_DOUBLE_SIDED, OBJECT_FOG, OBJECT_RECEIVE_SHADOWS
 from ..errors import GloamError, SceneError
 from ..meshes import MeshPart, fit_matrix, is_trimesh, trimesh_content
+from ..scene import object_generation
 from ..shaderlib import Plug
 from ..transforms import trs_many
 
@@ -44,29 +45,61 @@ INSTANCE_ATTRIBUTES = (
 )
 
 
-@dataclass
-class GpuMesh:
-    """One mesh part on the GPU: one interleaved vertex buffer and an index buffer."""
+class MeshPool:
+    """Every mesh part of one vertex layout in one vertex buffer and one index
+    buffer (indices made absolute), so that many meshes draw in one call
+    (``glMultiDrawElementsIndirect``). Parts are staged and uploaded together
+    (:meth:`flush`); a reallocation renews ``generation``, which invalidates the
+    vertex arrays built on the old buffers."""
 
-    part: MeshPart
-    vbo: object
-    ibo: object
-    layout: tuple[tuple[str, int], ...]  # (attribute, floats), in buffer order
+    def __init__(self, ctx, layout: tuple[tuple[str, int], ...]) -> None:
+        self.ctx = ctx
+        self.layout = layout
+        self.floats = sum(n for _, n in layout)
+        self.vertices: list[np.ndarray] = []
+        self.indices: list[np.ndarray] = []
+        self.n_vertices = 0
+        self.n_indices = 0
+        self.vbo = self.ibo = None
+        self._uploaded = (0, 0)  # (vertices, indices) on the GPU
+        self.generation = 0
 
-    @classmethod
-    def upload(cls, ctx, part: MeshPart) -> GpuMesh:
-        n = len(part.positions)
-        cols = [("in_position", part.positions), ("in_normal", part.normals)]
-        cols.append(("in_uv", part.uvs if part.uvs is not None else np.zeros((n, 2), "f4")))
-        if part.tangents is not None:
-            cols.append(("in_tangent", part.tangents))
-        if part.colors is not None:
-            cols.append(("in_color", part.colors))
-        data = np.concatenate([np.asarray(c, "f4").reshape(n, -1) for _, c in cols], axis=1)
-        layout = tuple((name, int(np.asarray(c).reshape(n, -1).shape[1])) for name, c in cols)
-        vbo = ctx.buffer(np.ascontiguousarray(data, "f4").tobytes())
-        ibo = ctx.buffer(np.ascontiguousarray(part.indices, "u4").tobytes())
-        return cls(part, vbo, ibo, layout)
+    def add(self, data: np.ndarray, indices: np.ndarray) -> tuple[int, int]:
+        """Stage a part: (first index, index count)."""
+        first = self.n_indices
+        self.vertices.append(np.ascontiguousarray(data, "f4"))
+        self.indices.append(np.ascontiguousarray(indices, "u4").ravel() + self.n_vertices)
+        self.n_vertices += len(data)
+        self.n_indices += int(indices.size)
+        return first, int(indices.size)
+
+    def flush(self) -> None:
+        """Upload what was staged (one write, or a reallocation when it outgrew
+        the buffers)."""
+        if self._uploaded == (self.n_vertices, self.n_indices):
+            return
+        vbytes = self.n_vertices * self.floats * 4
+        ibytes = self.n_indices * 4
+        if self.vbo is None or self.vbo.size < vbytes or self.ibo.size < ibytes:
+            for b in (self.vbo, self.ibo):
+                if b is not None:
+                    b.release()
+            v = np.concatenate(self.vertices) if self.vertices else np.zeros((1, self.floats), "f4")
+            i = np.concatenate(self.indices) if self.indices else np.zeros(3, "u4")
+            self.vbo = self.ctx.buffer(reserve=max(2 * vbytes, 64))
+            self.ibo = self.ctx.buffer(reserve=max(2 * ibytes, 64))
+            self.vbo.write(v.tobytes())
+            self.ibo.write(i.tobytes())
+            self.vertices, self.indices = [v], [i]
+            self.generation += 1
+        else:
+            v0, i0 = self._uploaded
+            nv = np.concatenate(self.vertices)
+            ni = np.concatenate(self.indices)
+            self.vbo.write(nv[v0:].tobytes(), offset=v0 * self.floats * 4)
+            self.ibo.write(ni[i0:].tobytes(), offset=i0 * 4)
+            self.vertices, self.indices = [nv], [ni]
+        self._uploaded = (self.n_vertices, self.n_indices)
 
     def content(self, prog) -> tuple:
         """The vertex-buffer content for ``prog``: attributes it does not read are skipped."""
@@ -80,8 +113,37 @@ class GpuMesh:
         return (self.vbo, " ".join(fmt), *names)
 
     def release(self) -> None:
-        self.vbo.release()
-        self.ibo.release()
+        for b in (self.vbo, self.ibo):
+            if b is not None:
+                b.release()
+        self.vbo = self.ibo = None
+
+
+@dataclass
+class GpuMesh:
+    """One mesh part in a :class:`MeshPool`: its range of the pool's indices."""
+
+    part: MeshPart
+    pool: MeshPool
+    first: int  # first index in the pool's index buffer
+    count: int  # number of indices
+
+    @classmethod
+    def upload(cls, pools: dict, ctx, part: MeshPart) -> GpuMesh:
+        n = len(part.positions)
+        cols = [("in_position", part.positions), ("in_normal", part.normals)]
+        cols.append(("in_uv", part.uvs if part.uvs is not None else np.zeros((n, 2), "f4")))
+        if part.tangents is not None:
+            cols.append(("in_tangent", part.tangents))
+        if part.colors is not None:
+            cols.append(("in_color", part.colors))
+        arrays = [np.asarray(c, "f4").reshape(n, -1) for _, c in cols]
+        layout = tuple((name, a.shape[1]) for (name, _c), a in zip(cols, arrays, strict=True))
+        pool = pools.get(layout)
+        if pool is None:
+            pool = pools[layout] = MeshPool(ctx, layout)
+        first, count = pool.add(np.concatenate(arrays, axis=1), part.indices)
+        return cls(part, pool, first, count)
 
 
 @dataclass
@@ -101,6 +163,14 @@ class Batch:
     key: tuple
     dynamic: list = field(default_factory=list)  # features with per-frame draw work
     vaos: dict[int, object] = field(default_factory=dict)
+    #: programs by (pass, the frame's contributions): kept across frames
+    programs: dict = field(default_factory=dict)
+
+    @property
+    def group_key(self) -> tuple:
+        """What batches drawn by one multi-draw call share: everything but the mesh
+        (the pool, the program's inputs, the textures and the GL state)."""
+        return (id(self.mesh.pool), self.key[1:])
 
     def static_key(self, pass_name: str) -> tuple:
         """What this batch adds to a program's key in ``pass_name``."""
@@ -116,6 +186,29 @@ class Batch:
         for vao in self.vaos.values():
             vao.release()
         self.vaos.clear()
+
+
+@dataclass
+class Group:
+    """Batches of one pool that share program inputs and state: one
+    ``glMultiDrawElementsIndirect`` call, one command per batch (its index range,
+    instance count and first record as the base instance)."""
+
+    batches: list[Batch]
+    commands: object = None  # GL buffer of DrawElementsIndirectCommand
+    vaos: dict[tuple, object] = field(default_factory=dict)
+
+    @property
+    def first(self) -> Batch:
+        return self.batches[0]
+
+    def release(self) -> None:
+        for vao in self.vaos.values():
+            vao.release()
+        self.vaos.clear()
+        if self.commands is not None:
+            self.commands.release()
+            self.commands = None
 
 
 @dataclass
@@ -138,6 +231,9 @@ class DrawTable:
     def __init__(self, renderer) -> None:
         self.r = renderer
         self.batches: list[Batch] = []
+        #: multi-draw groups of the batches without per-frame work (GL 4.3)
+        self.groups: list[Group] = []
+        self.multi_draw = renderer.ctx.version_code >= 430
         self.records = np.zeros((0, RECORD_FLOATS), "f4")
         self.buffer = None
         #: bumps when any record or batch changes; caster_revision: when a caster's does
@@ -148,6 +244,11 @@ class DrawTable:
         self._rows: dict[int, list[int]] = {}  # object index -> its record rows
         self._entries: dict[int, list[_Entry]] = {}
         self._children: dict[int, list[int]] = {}
+        self._quick: tuple | None = None
+        self._objects: list = []
+        self._has_trimesh = False
+        #: names of the features with per-frame work on some draw
+        self.dynamic_features: set[str] = set()
 
     # --- lifetime -------------------------------------------------------------------
 
@@ -155,24 +256,43 @@ class DrawTable:
         for b in self.batches:
             b.release_vaos()
         self.batches.clear()
+        for g in self.groups:
+            g.release()
+        self.groups.clear()
         if self.buffer is not None:
             self.buffer.release()
             self.buffer = None
         self._fingerprint = []
         self._structure = None
+        self._quick = None
 
     # --- change tracking --------------------------------------------------------------
 
-    @staticmethod
-    def _print(o) -> tuple:
-        m = o.mesh
-        return (o.revision, o.material.revision, trimesh_content(m) if is_trimesh(m) else 0)
+    def _prints(self, objs) -> list:
+        """Per object: its and its material's revisions (and a trimesh's content)."""
+        out = [
+            (o.__pydantic_private__["_rev"], o.material.__pydantic_private__["_rev"]) for o in objs
+        ]
+        for k, o in enumerate(objs):
+            if type(o.mesh) is not str and is_trimesh(o.mesh):  # changes without revisions
+                out[k] = (*out[k], trimesh_content(o.mesh))
+        return out
 
     def sync(self, scene) -> None:
-        """Bring the table up to date with ``scene`` (cheap when nothing changed)."""
+        """Bring the table up to date with ``scene`` (cheap when nothing changed:
+        no model changed anywhere since the last sync and the objects are the same
+        ones, in the same order, none of them a trimesh object, which can change
+        without a revision)."""
         objs = scene.objects
-        fp = [self._print(o) for o in objs]
         structure = (len(objs), str(scene.base_dir), scene.source)
+        quick = (object_generation(), id(objs), structure)
+        if quick == self._quick and not self._has_trimesh:
+            if all(a is b for a, b in zip(objs, self._objects, strict=True)):
+                return
+        self._quick = quick
+        self._objects = list(objs)
+        self._has_trimesh = any(type(o.mesh) is not str for o in objs)
+        fp = self._prints(objs)
         if structure == self._structure and fp == self._fingerprint:
             return
         if structure != self._structure or len(fp) != len(self._fingerprint):
@@ -330,6 +450,47 @@ class DrawTable:
         r[28:32] = (mat.normal_scale, green, -1.0 if e.mirrored else 1.0, 0.0)
         return r
 
+    def _group(self, batches: list[Batch]) -> None:
+        for g in self.groups:
+            g.release()
+        self.groups = []
+        if not self.multi_draw:
+            return
+        by_key: dict[tuple, Group] = {}
+        for b in batches:
+            if b.dynamic:
+                continue  # drawn one by one: per-frame uniforms
+            g = by_key.get(b.group_key)
+            if g is None:
+                g = by_key[b.group_key] = Group([])
+                self.groups.append(g)
+            g.batches.append(b)
+        for g in self.groups:
+            cmds = np.array(
+                [(b.mesh.count, b.count, b.mesh.first, 0, b.first) for b in g.batches], "u4"
+            )
+            g.commands = self.r.ctx.buffer(cmds.tobytes())
+
+    def drawables(self, exclude=frozenset(), casters_only: bool = False):
+        """What to draw, in calls: multi-draw groups and single batches (those with
+        per-frame work, or all of them without multi-draw)."""
+        for g in self.groups:
+            if casters_only and not g.first.cast_shadows:
+                continue
+            if exclude and any(not exclude.isdisjoint(b.objects) for b in g.batches):
+                raise RuntimeError("an excluded object is in a multi-draw group")
+            yield g
+        for b in self.batches:
+            if self.multi_draw and not b.dynamic:
+                continue
+            if casters_only and not b.cast_shadows:
+                continue
+            if exclude and not exclude.isdisjoint(b.objects):
+                if b.count > 1:  # never happens: an excludable object has a batch of its own
+                    raise RuntimeError("an excluded object shares an instanced batch")
+                continue
+            yield b
+
     def _rebuild(self, scene, fp, structure) -> None:
         for b in self.batches:
             b.release_vaos()
@@ -359,6 +520,9 @@ class DrawTable:
             b.dynamic = [f for f, c in e0.contributions if c.dynamic]
             batches.append(b)
         self.batches = batches
+        self.dynamic_features = {f.name for b in batches for f in b.dynamic}
+        self.r.meshes.flush()
+        self._group(batches)
         self._rows = rows
         self.records = np.array(records, "f4").reshape(-1, RECORD_FLOATS)
         self._upload(reallocate=True)
@@ -399,20 +563,38 @@ class DrawTable:
 
     # --- drawing ------------------------------------------------------------------------
 
-    def vao(self, batch: Batch, prog):
-        """The batch's vertex array for ``prog``: its mesh per vertex, its records per instance."""
-        vao = batch.vaos.get(prog.glo)
-        if vao is None:
-            ctx = self.r.ctx
-            vao = ctx.vertex_array(prog, [batch.mesh.content(prog)], batch.mesh.ibo)
-            base = batch.first * RECORD_BYTES
-            for k, name in enumerate(INSTANCE_ATTRIBUTES):
-                if name in prog:
-                    loc = prog[name].location
-                    vao.bind(loc, "f", self.buffer, "4f", offset=base + 16 * k,
-                             stride=RECORD_BYTES, divisor=1)  # fmt: skip
-            batch.vaos[prog.glo] = vao
+    def _vertex_array(self, pool: MeshPool, prog, base: int):
+        ctx = self.r.ctx
+        vao = ctx.vertex_array(prog, [pool.content(prog)], pool.ibo)
+        for k, name in enumerate(INSTANCE_ATTRIBUTES):
+            if name in prog:
+                vao.bind(prog[name].location, "f", self.buffer, "4f", offset=base + 16 * k,
+                         stride=RECORD_BYTES, divisor=1)  # fmt: skip
         return vao
+
+    def vao(self, batch: Batch, prog):
+        """The batch's vertex array for ``prog``: its pool per vertex, its records
+        (from its first) per instance."""
+        key = (prog.glo, batch.mesh.pool.generation)
+        vao = batch.vaos.get(key)
+        if vao is None:
+            vao = batch.vaos[key] = self._vertex_array(
+                batch.mesh.pool, prog, batch.first * RECORD_BYTES
+            )
+        return vao
+
+    def draw(self, item, prog) -> None:
+        """One call: a group (multi-draw, base instances) or a batch (instanced)."""
+        if isinstance(item, Group):
+            pool = item.first.mesh.pool
+            key = (prog.glo, pool.generation)
+            vao = item.vaos.get(key)
+            if vao is None:
+                vao = item.vaos[key] = self._vertex_array(pool, prog, 0)
+            vao.render_indirect(item.commands, count=len(item.batches))
+        else:
+            m = item.mesh
+            self.vao(item, prog).render(vertices=m.count, first=m.first, instances=item.count)
 
     def model_for(self, batch: Batch) -> np.ndarray:
         """The world matrix of a one-instance batch's object."""

@@ -28,9 +28,8 @@ class EnvMapFeature(Feature):
         self.textures.release()
 
     def active(self, scene) -> bool:
-        return scene.environment is not None or any(
-            o.material.reflect > 0 or o.material.refract > 0 for o in scene.objects
-        )
+        # the scene's map, or reflective draws (the prepared table knows them)
+        return scene.environment is not None or self.name in self.renderer.table.dynamic_features
 
     def draw_contribution(self, scene, index, obj, part) -> DrawContribution | None:
         m = obj.material
@@ -46,8 +45,8 @@ class EnvMapFeature(Feature):
         genv = self.textures.scene_env(scene)
         state: dict[object, tuple] = {}
         view = frame.view
-        for b in frame.batches():
-            if self not in b.dynamic:
+        for b in frame.table.batches:
+            if self not in b.dynamic or not frame.exclude.isdisjoint(b.objects):
                 continue
             i = b.objects[0]
             m = scene.objects[i].material
@@ -66,8 +65,10 @@ class EnvMapFeature(Feature):
                     "u_env_intensity": 1.0,
                     "u_env_max_lod": g.max_lod,
                 }
-            else:
+            elif genv is not None:
                 g, u = genv, self.textures.uniforms(scene, view, genv)
+            else:
+                continue  # no map to reflect (the scene forbids it: a stale table)
             flags = (EnvFlag.FRESNEL if m.fresnel else 0) | (
                 int(EnvBlend[m.env_blend.upper()]) << ENV_BLEND_SHIFT
             )

@@ -212,7 +212,8 @@ class EnvTextures:
         captures, so dynamic mirrors show matte in it."""
         from ...scene import Camera
 
-        self.r._activate()
+        if frame is None:
+            self.r.prepared(scene)  # a capture of its own: this scene's draws
         at = np.asarray(at, dtype=np.float64)
         near = min(scene.camera.near, 0.05)
         left_out = frozenset() if exclude is None else frozenset([exclude])

@@ -133,9 +133,7 @@ class FogFeature(Feature):
         fbo.use()
         fbo.clear(far, 0.0, 0.0, 0.0, depth=1.0)
         prog = frame.program("core/mesh.vert", "core/distance.frag", "distance")
-        frame.draw_batches(
-            prog, PassState((0, 0, lw, lh)), frame.batches(), per_object_culling=True
-        )
+        frame.draw_batches(prog, PassState((0, 0, lw, lh)), per_object_culling=True)
         # 2. the march, through the shadow buffers
         vfbo, vol = self._volume_target(lw, lh)
         vfbo.use()

@@ -363,12 +363,11 @@ class ShadowMaps:
         fbo.use()
         fbo.clear(depth=1.0)  # the lecture: initialize each element to 1.0
         offset = (sh.slope_bias, 1.0 if sh.slope_bias > 0 else 0.0)
-        batches = list(frame.batches(casters_only=True))
         for v in fr.views:
             state = PassState(v.viewport, cull=sh.cull, polygon_offset=offset, scissor=v.viewport)
             set_uniform(prog, "u_view", v.view)
             set_uniform(prog, "u_proj", v.proj)
-            frame.draw_batches(prog, state, batches)
+            frame.draw_batches(prog, state, casters_only=True)
         PassState(v.viewport).apply(ctx)  # offset and scissor off again
         self.r.stats["shadow_passes"] += 1
         return ShadowMap(key, fr, tex, fbo, cmp, raw, sh)

@@ -202,7 +202,7 @@ class ScreenVisibility:
         s(prog, "u_shadow_value", float(1.0 - light.shadow.darkness))
         s(prog, "u_receiver", c.receiver_index)
         state = PassState((0, 0, frame.width, frame.height), depth_test=False, clip_distances=2)
-        frame.draw_batches(prog, state, frame.batches(casters_only=True))
+        frame.draw_batches(prog, state, casters_only=True)
         fbo.color_mask = (True, True, True, True)
         fbo.use()
         PassState((0, 0, frame.width, frame.height)).apply(self.r.ctx)
