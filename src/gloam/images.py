@@ -248,8 +248,6 @@ def _save_float(a: np.ndarray, p: Path, suffix: str) -> Path:
     if suffix == ".hdr":
         if a.ndim != 3 or a.shape[2] < 3:
             a = np.repeat(a.reshape(a.shape[0], a.shape[1], 1), 3, axis=2)
-        from .techniques.envmap.convert import write_hdr
-
         return write_hdr(p, a[..., :3])
     try:
         import OpenEXR
@@ -265,3 +263,23 @@ def _save_float(a: np.ndarray, p: Path, suffix: str) -> Path:
     header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
     _atomic_write(p, lambda tmp: OpenEXR.File(header, channels).write(tmp))
     return p
+
+
+def write_hdr(path: Path, linear: np.ndarray) -> Path:
+    """A flat (uncompressed) Radiance RGBE file, written atomically."""
+    rgb = np.nan_to_num(np.asarray(linear, dtype=np.float64), nan=0.0).clip(0, None)
+    m = rgb.max(axis=-1)
+    mant, exp = np.frexp(m)
+    scale = np.where(m > 1e-32, mant * 256.0 / np.maximum(m, 1e-38), 0.0)
+    rgbe = np.zeros(rgb.shape[:2] + (4,), np.uint8)
+    rgbe[..., :3] = np.clip(rgb * scale[..., None], 0, 255).astype(np.uint8)
+    rgbe[..., 3] = np.where(m > 1e-32, exp + 128, 0).astype(np.uint8)
+    h, w = rgb.shape[:2]
+    header = f"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {h} +X {w}\n".encode()
+
+    def save(tmp: str) -> None:
+        with open(tmp, "wb") as fh:
+            fh.write(header + rgbe.tobytes())
+
+    _atomic_write(Path(path), save)
+    return Path(path)

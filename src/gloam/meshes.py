@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SceneError
+from .scene import PRIMITIVES, is_trimesh
 
 
 @dataclass
@@ -37,7 +38,12 @@ class MeshPart:
         return int(len(self.indices))
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        return self.positions.min(axis=0), self.positions.max(axis=0)
+        """(min, max) corners of the box around the positions (computed once:
+        parts are not changed after they are made)."""
+        box = self.__dict__.get("_box")
+        if box is None:
+            box = self.__dict__["_box"] = (self.positions.min(axis=0), self.positions.max(axis=0))
+        return box
 
     @cached_property
     def bounding_sphere(self) -> tuple[np.ndarray, float]:
@@ -313,12 +319,6 @@ def load_mesh_file(path: Path, smooth: bool = True, where: str = "") -> list[Mes
     return parts_from_trimesh(loaded, smooth, f"{prefix}{path}", f"{kind} file", file_tangents)
 
 
-def is_trimesh(value) -> bool:
-    """A ``trimesh.Trimesh`` or ``trimesh.Scene`` (without importing trimesh)."""
-    t = type(value)
-    return t.__module__.split(".")[0] == "trimesh" and t.__name__ in ("Trimesh", "Scene")
-
-
 def parts_from_trimesh(
     loaded, smooth: bool = True, where: str = "mesh", kind: str = "mesh", file_tangents=()
 ) -> list[MeshPart]:
@@ -356,8 +356,6 @@ def parts_from_trimesh(
 def object_parts(scene, index: int, obj) -> list[MeshPart]:
     """The mesh parts of ``scene.objects[index]``: a primitive, a file, or a trimesh
     object given from Python (in object space; see :func:`fit_matrix`)."""
-    from .scene import PRIMITIVES
-
     where = f"{scene.source}: objects[{index}].mesh"
     if is_trimesh(obj.mesh):
         return parts_from_trimesh(obj.mesh, obj.smooth, where, f"trimesh.{type(obj.mesh).__name__}")
@@ -377,8 +375,6 @@ def trimesh_content(m) -> tuple:
 def mesh_key(scene, obj) -> tuple:
     """What identifies an object's mesh data (a cache key): the primitive and its
     sizes, the resolved file, or a trimesh object's content (geometry and visuals)."""
-    from .scene import PRIMITIVES
-
     m = obj.mesh
     if is_trimesh(m):
         return ("trimesh", trimesh_content(m), obj.smooth)

@@ -46,12 +46,12 @@ MAX_TARGETS = 8
 
 def _checked_camera(camera: Camera) -> Camera:
     """The camera validated again (``model_copy(update=...)`` skips validation)."""
-    from .scene_file import format_validation_error
+    from .validation import format_validation_error
 
     try:
         return Camera.model_validate(camera.model_dump())
     except ValidationError as exc:
-        raise SceneError(format_validation_error(exc, "camera")) from None
+        raise SceneError(format_validation_error(exc, "camera", Camera)) from None
 
 
 @dataclass

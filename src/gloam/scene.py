@@ -114,9 +114,10 @@ class Model(BaseModel, metaclass=_FriendlyErrors):
 
 def _scene_error(exc: ValidationError, where: str):
     from .errors import SceneError
-    from .scene_file import format_validation_error
+    from .validation import format_validation_error
 
-    return SceneError(format_validation_error(exc, where))
+    root = globals().get(where, Scene)  # the model class validated
+    return SceneError(format_validation_error(exc, where, root))
 
 
 def _nonzero(v: Vec3, what: str) -> Vec3:
@@ -363,9 +364,13 @@ class Material(Model):
         return self
 
 
-def _mesh_value(v):
-    from .meshes import is_trimesh
+def is_trimesh(value) -> bool:
+    """A ``trimesh.Trimesh`` or ``trimesh.Scene`` (without importing trimesh)."""
+    t = type(value)
+    return t.__module__.split(".")[0] == "trimesh" and t.__name__ in ("Trimesh", "Scene")
 
+
+def _mesh_value(v):
     if isinstance(v, str) or is_trimesh(v):
         return v
     raise ValueError(
@@ -542,6 +547,11 @@ class Animation(Model):
         return self
 
 
+#: the TOML writer (gloam.scene_file registers it: the writer lives with the reader,
+#: which imports this module, so this one does not import it)
+SCENE_WRITER: list = [None]
+
+
 class Scene(Model):
     render: RenderSettings = Field(default_factory=RenderSettings)
     camera: Camera = Field(default_factory=Camera)
@@ -605,9 +615,7 @@ class Scene(Model):
     def to_toml(self) -> str:
         """The scene as scene-file text: keys that differ from their defaults, file
         paths as written (see :func:`gloam.save_scene` to write a file)."""
-        from .scene_file import scene_to_toml
-
-        return scene_to_toml(self)
+        return SCENE_WRITER[0](self)
 
     def resolve(self, path: str) -> Path:
         """A path from the scene, made absolute against the scene's folder."""

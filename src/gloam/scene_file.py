@@ -5,162 +5,26 @@ from __future__ import annotations
 
 import difflib
 import sys
-import typing
 from pathlib import Path
 from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
 from .errors import SceneError
-from .scene import PRIMITIVES, Scene
+from .scene import PRIMITIVES, SCENE_WRITER, Scene
+from .validation import format_validation_error
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
 
-_LIGHT_TAGS = ("ambient", "directional", "point", "spot")
-
-
-_TYPE_NAMES = ("float", "int", "str", "bool")
-_TYPE_PREFIXES = ("tuple[", "list[", "function-")
-
-
-def _is_type_part(part: Any) -> bool:
-    """pydantic names union members in ``loc`` ('float', 'tuple[float, ...]')."""
-    return isinstance(part, str) and (part in _TYPE_NAMES or part.startswith(_TYPE_PREFIXES))
-
-
-def _key_path(loc: tuple) -> str:
-    out = ""
-    for part in loc:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        elif (part in _LIGHT_TAGS and out.startswith("lights[")) or _is_type_part(part):
-            continue  # pydantic's union member names, not keys of the file
-        else:
-            out += ("." if out else "") + str(part)
-    return out
-
-
-def _models_in(annotation: Any) -> list[type[BaseModel]]:
-    """The pydantic model classes an annotation refers to (through list, Union, Annotated)."""
-    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return [annotation]
-    out: list[type[BaseModel]] = []
-    for arg in typing.get_args(annotation):
-        out.extend(_models_in(arg))
-    return out
-
-
-def _tag_of(model: type[BaseModel]) -> str | None:
-    field = model.model_fields.get("type")
-    return field.default if field is not None and isinstance(field.default, str) else None
-
-
-def _fields_at(loc: tuple) -> list[str]:
-    """The key names valid at ``loc`` (the path of a table in the file)."""
-    models: list[type[BaseModel]] = [Scene]
-    for part in loc:
-        if isinstance(part, int):
-            continue
-        tagged = [m for m in models if _tag_of(m) == part]
-        if tagged:  # pydantic's discriminator tag picks one union member
-            models = tagged
-            continue
-        nxt: list[type[BaseModel]] = []
-        for m in models:
-            if part in m.model_fields:
-                nxt.extend(_models_in(m.model_fields[part].annotation))
-        models = nxt
-    names: set[str] = set()
-    for m in models:
-        names.update(f for f, info in m.model_fields.items() if not info.exclude)
-    return sorted(names)
-
-
-def _suggest(loc: tuple) -> str:
-    close = difflib.get_close_matches(str(loc[-1]), _fields_at(loc[:-1]), n=1, cutoff=0.6)
-    return f" (did you mean '{close[0]}'?)" if close else ""
-
-
-_EXPECTED = {
-    "float_parsing": "expected a number",
-    "float_type": "expected a number",
-    "int_parsing": "expected an integer",
-    "int_type": "expected an integer",
-    "int_from_float": "expected an integer",
-    "bool_parsing": "expected true or false",
-    "bool_type": "expected true or false",
-    "string_type": "expected a string",
-    "tuple_type": "expected a list of 3 numbers",
-    "list_type": "expected a list",
-    "too_short": "expected a list of 3 numbers",
-    "too_long": "expected a list of 3 numbers",
-    "model_type": "expected a table",
-    "model_attributes_type": "expected a table",
-    "dict_type": "expected a table",
-}
-
-
-def _format_error(err: dict) -> str:
-    loc = tuple(err["loc"])
-    path = _key_path(loc)
-    etype = err["type"]
-    got = err.get("input")
-    if etype == "extra_forbidden":
-        return f"{path}: unknown key{_suggest(loc)}"
-    if etype == "missing":
-        if loc and isinstance(loc[-1], int):
-            return f"{_key_path(loc[:-1])}: expected a list of 3 numbers"
-        return f"{path}: required key is missing"
-    if etype == "union_tag_invalid":
-        tag = got.get("type") if isinstance(got, dict) else got
-        return f"{path}.type: expected one of {', '.join(_LIGHT_TAGS)}, got {tag!r}"
-    if etype == "union_tag_not_found":
-        return f"{path}.type: required key is missing (one of {', '.join(_LIGHT_TAGS)})"
-    if any(_is_type_part(p) for p in loc):
-        return f"{path}: expected a number or a list of 3 numbers, got {got!r}"
-    msg = err["msg"]
-    if etype.startswith("value_error") or etype == "assertion_error":
-        msg = msg.removeprefix("Value error, ")
-        if msg.startswith(("objects[", "lights[")):
-            return msg  # a cross-reference error that carries its own key path
-        return f"{path}: {msg}" if path else msg
-    if etype in _EXPECTED:
-        return f"{path}: {_EXPECTED[etype]}, got {got!r}"
-    if etype in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
-        bound = next(iter(err.get("ctx", {}).values()), None)
-        if isinstance(bound, float) and bound.is_integer():
-            bound = int(bound)  # "< 90", not "< 90.0"
-        op = {
-            "greater_than": ">",
-            "greater_than_equal": ">=",
-            "less_than": "<",
-            "less_than_equal": "<=",
-        }[etype]
-        return f"{path}: expected a value {op} {bound}, got {got!r}"
-    if etype == "literal_error":
-        return f"{path}: expected {err.get('ctx', {}).get('expected', msg)}, got {got!r}"
-    return f"{path}: {msg[0].lower() + msg[1:]}, got {got!r}"
-
-
-def format_validation_error(exc: ValidationError, source: str) -> str:
-    """One line for a pydantic error: the source, the key path, what was expected."""
-    errors = exc.errors()
-    # a union (float | Vec3) produces one error per branch: report the first
-    first = _format_error(errors[0])
-    more = len({tuple(e["loc"][:2]) for e in errors}) - 1
-    tail = f" (and {more} more error{'s' if more > 1 else ''})" if more > 0 else ""
-    return f"{source}: {first}{tail}"
-
-
 def scene_from_dict(data: dict, source: str = "<scene>", base_dir: Path | None = None) -> Scene:
     """Validate a plain dict (as read from TOML) into a Scene; raises SceneError."""
     try:
         scene = Scene.model_validate(data)
     except ValidationError as exc:
-        raise SceneError(format_validation_error(exc, source)) from None
+        raise SceneError(format_validation_error(exc, source, Scene)) from None
     scene.source = source
     scene.base_dir = base_dir if base_dir is not None else Path.cwd()
     check_files(scene)
@@ -340,3 +204,6 @@ def save_scene(scene: Scene, path: str | Path) -> Path:
     except OSError as exc:  # pragma: no cover - _atomic_write reports OS errors itself
         raise OutputError(f"{p}: {exc}") from None
     return p
+
+
+SCENE_WRITER[0] = scene_to_toml

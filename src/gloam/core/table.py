@@ -67,8 +67,8 @@ class MeshPool:
     def add(self, data: np.ndarray, indices: np.ndarray) -> tuple[int, int]:
         """Stage a part: (first index, index count)."""
         first = self.n_indices
-        self.vertices.append(np.ascontiguousarray(data, "f4"))
-        self.indices.append(np.ascontiguousarray(indices, "u4").ravel() + self.n_vertices)
+        self.vertices.append(data)
+        self.indices.append(indices.ravel().astype("u4") + np.uint32(self.n_vertices))
         self.n_vertices += len(data)
         self.n_indices += int(indices.size)
         return first, int(indices.size)
@@ -131,18 +131,26 @@ class GpuMesh:
     @classmethod
     def upload(cls, pools: dict, ctx, part: MeshPart) -> GpuMesh:
         n = len(part.positions)
-        cols = [("in_position", part.positions), ("in_normal", part.normals)]
-        cols.append(("in_uv", part.uvs if part.uvs is not None else np.zeros((n, 2), "f4")))
+        layout = [("in_position", 3), ("in_normal", 3), ("in_uv", 2)]
         if part.tangents is not None:
-            cols.append(("in_tangent", part.tangents))
+            layout.append(("in_tangent", 4))
         if part.colors is not None:
-            cols.append(("in_color", part.colors))
-        arrays = [np.asarray(c, "f4").reshape(n, -1) for _, c in cols]
-        layout = tuple((name, a.shape[1]) for (name, _c), a in zip(cols, arrays, strict=True))
-        pool = pools.get(layout)
+            layout.append(("in_color", 4))
+        key = tuple(layout)
+        pool = pools.get(key)
         if pool is None:
-            pool = pools[layout] = MeshPool(ctx, layout)
-        first, count = pool.add(np.concatenate(arrays, axis=1), part.indices)
+            pool = pools[key] = MeshPool(ctx, key)
+        data = np.zeros((n, pool.floats), "f4")  # interleaved; no UVs: zeros
+        data[:, 0:3] = part.positions
+        data[:, 3:6] = part.normals
+        if part.uvs is not None:
+            data[:, 6:8] = part.uvs
+        k = 8
+        for extra in (part.tangents, part.colors):
+            if extra is not None:
+                data[:, k : k + 4] = extra
+                k += 4
+        first, count = pool.add(data, part.indices)
         return cls(part, pool, first, count)
 
 
@@ -358,7 +366,13 @@ class DrawTable:
             return []
         parts = self.r.meshes.parts(scene, i, obj)
         model = world if obj.fit is None else world @ fit_matrix([g.part for g in parts], obj.fit)
-        mirrored = bool(np.linalg.det(model[:3, :3]) < 0)
+        m = model
+        det = (
+            m[0, 0] * (m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1])
+            - m[0, 1] * (m[1, 0] * m[2, 2] - m[1, 2] * m[2, 0])
+            + m[0, 2] * (m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0])
+        )
+        mirrored = bool(det < 0)
         out = []
         for gpu in parts:
             contributions = []
@@ -423,32 +437,48 @@ class DrawTable:
         return defines, textures
 
     def _record(self, scene, e: _Entry) -> np.ndarray:
-        obj = scene.objects[e.index]
-        mat, part = obj.material, e.gpu.part
-        explicit = mat.model_fields_set
-        has_map = "u_diffuse_map" in e.textures or part.colors is not None
-        if "diffuse" in explicit or part.diffuse_linear is None:
-            diffuse = (
-                (1.0, 1.0, 1.0)
-                if has_map and "diffuse" not in explicit
-                else srgb_to_linear(mat.diffuse)
+        return self._records(scene, [e])[0]
+
+    def _records(self, scene, entries: list[_Entry]) -> np.ndarray:
+        """The records of ``entries`` (colours converted to linear in one go)."""
+        n = len(entries)
+        out = np.zeros((n, RECORD_FLOATS), "f4")
+        srgb = np.zeros((n, 3, 3))  # diffuse, ambient, specular as given (sRGB)
+        is_srgb = np.ones((n, 3), bool)
+        for k, e in enumerate(entries):
+            obj = scene.objects[e.index]
+            mat, part = obj.material, e.gpu.part
+            explicit = mat.model_fields_set
+            has_map = "u_diffuse_map" in e.textures or part.colors is not None
+            if "diffuse" in explicit or part.diffuse_linear is None:
+                if has_map and "diffuse" not in explicit:
+                    srgb[k, 0], is_srgb[k, 0] = 1.0, False
+                else:
+                    srgb[k, 0] = mat.diffuse
+            else:
+                srgb[k, 0], is_srgb[k, 0] = part.diffuse_linear, False
+            if mat.ambient is not None:
+                srgb[k, 1] = mat.ambient
+            else:
+                srgb[k, 1], is_srgb[k, 1] = -1.0, False  # = diffuse, below
+            srgb[k, 2] = mat.specular
+            flags = (
+                (OBJECT_DOUBLE_SIDED if mat.double_sided else 0)
+                | (OBJECT_RECEIVE_SHADOWS if obj.receive_shadows else 0)
+                | (OBJECT_FOG if obj.fog else 0)
             )
-        else:
-            diffuse = part.diffuse_linear
-        ambient = srgb_to_linear(mat.ambient) if mat.ambient is not None else diffuse
-        flags = (
-            (OBJECT_DOUBLE_SIDED if mat.double_sided else 0)
-            | (OBJECT_RECEIVE_SHADOWS if obj.receive_shadows else 0)
-            | (OBJECT_FOG if obj.fog else 0)
-        )
-        r = np.empty(RECORD_FLOATS, "f4")
-        r[:16] = e.model.T.ravel()  # columns
-        r[16:19], r[19] = diffuse, mat.shininess
-        r[20:23], r[23] = ambient, flags
-        r[24:27], r[27] = srgb_to_linear(mat.specular), e.index
-        green = 1.0 if mat.normal_green == "+y" else -1.0
-        r[28:32] = (mat.normal_scale, green, -1.0 if e.mirrored else 1.0, 0.0)
-        return r
+            r = out[k]
+            r[:16] = e.model.T.ravel()  # columns
+            r[19], r[23], r[27] = mat.shininess, flags, e.index
+            green = 1.0 if mat.normal_green == "+y" else -1.0
+            r[28:32] = (mat.normal_scale, green, -1.0 if e.mirrored else 1.0, 0.0)
+        lin = np.where(is_srgb[..., None], srgb_to_linear(np.clip(srgb, 0.0, 1.0)), srgb)
+        no_ambient = srgb[:, 1, 0] < 0
+        lin[no_ambient, 1] = lin[no_ambient, 0]
+        out[:, 16:19] = lin[:, 0]
+        out[:, 20:23] = lin[:, 1]
+        out[:, 24:27] = lin[:, 2]
+        return out
 
     def _group(self, batches: list[Batch]) -> None:
         for g in self.groups:
@@ -507,12 +537,12 @@ class DrawTable:
             self._entries[i] = entries
             for e in entries:
                 groups.setdefault(e.key, []).append(e)
-        batches, rows, records = [], {}, []
+        batches, rows, ordered = [], {}, []
         for key, entries in groups.items():
-            first = len(records)
+            first = len(ordered)
             for e in entries:
-                rows.setdefault(e.index, []).append(len(records))
-                records.append(self._record(scene, e))
+                rows.setdefault(e.index, []).append(len(ordered))
+                ordered.append(e)
             e0 = entries[0]
             b = Batch(e0.gpu, first, len(entries), [e.index for e in entries], e0.defines,
                       e0.contributions, e0.textures, e0.double_sided, e0.mirrored,
@@ -524,7 +554,7 @@ class DrawTable:
         self.r.meshes.flush()
         self._group(batches)
         self._rows = rows
-        self.records = np.array(records, "f4").reshape(-1, RECORD_FLOATS)
+        self.records = self._records(scene, ordered)
         self._upload(reallocate=True)
         self._fingerprint = fp
         self._structure = structure
@@ -541,8 +571,9 @@ class DrawTable:
             if [e.key for e in new] != [e.key for e in old]:
                 return False
             self._entries[i] = new
-            for row, e in zip(self._rows.get(i, []), new, strict=True):
-                self.records[row] = self._record(scene, e)
+            rows = self._rows.get(i, [])
+            if rows:
+                self.records[rows] = self._records(scene, new)
             caster |= any(e.cast_shadows for e in new)
         self._upload(reallocate=False)
         self.revision += 1

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import GloamError
-from ...images import check_output_path, write_image
+from ...images import check_output_path, write_hdr, write_image
 from .gpu import GpuEnv
 from .io import EnvImage, join_cross, to_srgb8
 from .mapping import FACES, cube_face_directions, equirect_directions, sphere_directions
@@ -92,25 +92,3 @@ def write_env(env: EnvImage, out: Path, to: str) -> list[Path]:
         else:
             write_image(path, to_srgb8(img))
     return paths
-
-
-def write_hdr(path: Path, linear: np.ndarray) -> Path:
-    """A flat (uncompressed) Radiance RGBE file, written atomically."""
-    from ...images import _atomic_write
-
-    rgb = np.nan_to_num(np.asarray(linear, dtype=np.float64), nan=0.0).clip(0, None)
-    m = rgb.max(axis=-1)
-    mant, exp = np.frexp(m)
-    scale = np.where(m > 1e-32, mant * 256.0 / np.maximum(m, 1e-38), 0.0)
-    rgbe = np.zeros(rgb.shape[:2] + (4,), np.uint8)
-    rgbe[..., :3] = np.clip(rgb * scale[..., None], 0, 255).astype(np.uint8)
-    rgbe[..., 3] = np.where(m > 1e-32, exp + 128, 0).astype(np.uint8)
-    h, w = rgb.shape[:2]
-    header = f"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {h} +X {w}\n".encode()
-
-    def save(tmp: str) -> None:
-        with open(tmp, "wb") as fh:
-            fh.write(header + rgbe.tobytes())
-
-    _atomic_write(Path(path), save)
-    return Path(path)

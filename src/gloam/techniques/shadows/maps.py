@@ -85,13 +85,25 @@ class Drawn:
     bounds: tuple[np.ndarray, np.ndarray]
 
 
+#: the 8 corners of a box as fractions of its extent
+_CORNER_BITS = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
+
+
 def drawn(frame) -> list[Drawn]:
-    """Every mesh part this frame draws (the excluded objects left out)."""
+    """Every mesh part this frame draws (the excluded objects left out), with its
+    world box (computed for all parts at once)."""
     objs = frame.scene.objects
+    items = [(i, gpu, model) for i, gpu, model in frame.table.entries() if i not in frame.exclude]
+    if not items:
+        return []
+    lo = np.array([g.part.bounds()[0] for _, g, _ in items], float)
+    hi = np.array([g.part.bounds()[1] for _, g, _ in items], float)
+    models = np.array([m for _, _, m in items])
+    corners = lo[:, None, :] + (hi - lo)[:, None, :] * _CORNER_BITS  # (N, 8, 3)
+    world = np.einsum("nij,nkj->nki", models[:, :3, :3], corners) + models[:, None, :3, 3]
+    wlo, whi = world.min(axis=1), world.max(axis=1)
     return [
-        Drawn(objs[i], model, world_bounds(gpu.part, model))
-        for i, gpu, model in frame.table.entries()
-        if i not in frame.exclude
+        Drawn(objs[i], model, (wlo[k], whi[k])) for k, (i, _g, model) in enumerate(items)
     ]
 
 
@@ -139,12 +151,21 @@ def fit_bounds(light, casters, bounds):
     from ...lights import homogeneous_light
 
     towards = homogeneous_light(light)[:3]
+    lo = np.array([b[0] for b in bounds], float)
+    hi = np.array([b[1] for b in bounds], float)
+    ext = hi - lo
+    thin = ext.min(axis=1) <= 1e-3 * ext.max(axis=1)
+    planes = np.array(
+        [isinstance(d.obj.mesh, str) and d.obj.mesh == "plane" for d in casters], bool
+    )
+    corners = lo[:, None, :] + ext[:, None, :] * _CORNER_BITS  # (N, 8, 3)
     keep = []
     for k, (d, b) in enumerate(zip(casters, bounds, strict=True)):
-        p = _floor_plane(d, b, towards)
+        p = _floor_plane(d, b, towards) if thin[k] or planes[k] else None
         if p is not None:
-            others = [_corners(*o) for j, o in enumerate(bounds) if j != k]
-            if all((c @ p[:3] + p[3] >= -1e-6).all() for c in others):
+            side = corners @ p[:3] + p[3] >= -1e-6  # (N, 8)
+            side[k] = True
+            if side.all():
                 continue  # every other caster is on its lit side: a floor
         keep.append(b)
     return keep or bounds
@@ -182,7 +203,9 @@ def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
         view = look_at(centre - d * radius * 2, centre, _any_up(d))
 
         def extent(bounds):
-            pts = np.concatenate([_corners(lo, hi) for lo, hi in bounds])
+            blo = np.array([b[0] for b in bounds], float)
+            bhi = np.array([b[1] for b in bounds], float)
+            pts = (blo[:, None, :] + (bhi - blo)[:, None, :] * _CORNER_BITS).reshape(-1, 3)
             e = pts @ view[:3, :3].T + view[:3, 3]
             return e.min(0), e.max(0)
 
