@@ -11,7 +11,11 @@ cached, so a steady frame pays its lookups, not its rendering).
 
 Printed per row: the first frame (setup: meshes, programs, buffers) and the
 median steady frame in ms, and the per-object cost, (t(N) - t(10)) / (N - 10)
-in microseconds. With ``--pygfx`` (``pip install pygfx``, Debian's
+in microseconds. On llvmpipe the "GPU" is this CPU: drawing N cubes costs
+vertex and triangle work however few pixels they cover, so the ``raw`` column
+draws the same N cubes with a bare moderngl script (one instanced call, a
+minimal shader, read back): that is the floor, and ``over raw`` is what gloam
+adds per object on top of it. With ``--pygfx`` (``pip install pygfx``, Debian's
 ``mesa-vulkan-drivers``) the same shared and distinct scenes in pygfx's
 offscreen canvas, in the same process.
 
@@ -77,6 +81,59 @@ def time_gloam(n: int, distinct: bool, shadow: bool, frames: int) -> tuple[float
     return first, statistics.median(times)
 
 
+RAW_VS = """#version 330
+in vec3 in_position;
+in vec4 i_offset;
+uniform mat4 u_view_proj;
+void main() { gl_Position = u_view_proj * vec4(in_position * 0.3 + i_offset.xyz, 1.0); }
+"""
+RAW_FS = """#version 330
+out vec4 c;
+void main() { c = vec4(0.8, 0.5, 0.3, 1.0); }
+"""
+
+
+def time_raw(n: int, frames: int) -> float:
+    """N cubes and the ground drawn by a bare moderngl script: the floor."""
+    import moderngl
+    import numpy as np
+
+    from gloam import camera as cam
+    from gloam.meshes import primitive
+
+    s = scene(n, False, False)
+    ctx = moderngl.create_context(standalone=True, backend="egl")
+    try:
+        cube = primitive("cube", size=1.0)
+        vbo = ctx.buffer(cube.positions.astype("f4").tobytes())
+        ibo = ctx.buffer(cube.indices.astype("u4").tobytes())
+        offsets = np.array([(*o.position, 0.0) for o in s.objects[1:]], "f4")
+        inst = ctx.buffer(offsets.tobytes())
+        prog = ctx.program(vertex_shader=RAW_VS, fragment_shader=RAW_FS)
+        vp = cam.projection_matrix(s.camera, W / H) @ cam.view_matrix(s.camera)
+        prog["u_view_proj"].write(np.ascontiguousarray(vp.T, "f4").tobytes())
+        vao = ctx.vertex_array(prog, [(vbo, "3f", "in_position"), (inst, "4f/i", "i_offset")], ibo)
+        fbo = ctx.framebuffer([ctx.texture((W, H), 4)], ctx.depth_renderbuffer((W, H)))
+        fbo.use()
+        ctx.enable(ctx.DEPTH_TEST)
+
+        def frame():
+            fbo.clear()
+            vao.render(instances=n)
+            fbo.read(components=3)
+
+        for _ in range(3):
+            frame()
+        times = []
+        for _ in range(frames):
+            t0 = time.perf_counter()
+            frame()
+            times.append((time.perf_counter() - t0) * 1000)
+        return statistics.median(times)
+    finally:
+        ctx.release()
+
+
 def time_pygfx(n: int, distinct: bool, frames: int) -> float | None:
     try:
         import pygfx as gfx
@@ -86,7 +143,9 @@ def time_pygfx(n: int, distinct: bool, frames: int) -> float | None:
     canvas = RenderCanvas(size=(W, H), pixel_ratio=1)
     renderer = gfx.renderers.WgpuRenderer(canvas)
     world = gfx.Scene()
-    world.add(gfx.AmbientLight(intensity=0.3), gfx.DirectionalLight(position=(0.4, 1, 0.3)))
+    sun = gfx.DirectionalLight()
+    sun.local.position = (0.4, 1, 0.3)
+    world.add(gfx.AmbientLight(intensity=0.3), sun)
     world.add(gfx.Mesh(gfx.plane_geometry(24, 24), gfx.MeshPhongMaterial()))
     shared = gfx.box_geometry(1, 1, 1)
     for k, (x, z) in enumerate(grid(n)):
@@ -140,6 +199,10 @@ def main() -> None:
                     "frame_ms": round(ms, 2),
                     "us_per_object": round(per, 2),
                 }
+                if not shadow and not distinct:
+                    raw = time_raw(n, frames)
+                    row["raw_ms"] = round(raw, 2)
+                    row["over_raw_us"] = round((ms - raw) * 1000 / n, 2)
                 if args.pygfx and not shadow:
                     peer = time_pygfx(n, distinct, frames)
                     row["pygfx_ms"] = None if peer is None else round(peer, 2)
@@ -150,7 +213,8 @@ def main() -> None:
         print(json.dumps(rows, indent=2))
         return
     print(f"\n{W}x{H}, samples 1, median of steady frames; per object: (t(N) - t(10)) / (N - 10)")
-    head = "| meshes | shadow | objects | first frame ms | frame ms | us/object |"
+    head = "| meshes | shadow | objects | first frame ms | frame ms | us/object | raw ms |"
+    head += " over raw us/object |"
     if args.pygfx:
         head += " pygfx ms |"
     print(head)
@@ -160,6 +224,10 @@ def main() -> None:
             f"| {r['meshes']} | {'yes' if r['shadow'] else 'no'} | {r['objects']} | "
             f"{r['first_ms']:.0f} | {r['frame_ms']:.1f} | {r['us_per_object']:.1f} |"
         )
+        if "raw_ms" in r:
+            line += f" {r['raw_ms']:.1f} | {r['over_raw_us']:.2f} |"
+        else:
+            line += " - | - |"
         if args.pygfx:
             peer = r.get("pygfx_ms")
             line += f" {peer:.1f} |" if peer is not None else " - |"

@@ -18,6 +18,7 @@ import time
 from bench_frame import REFERENCE, median_ms
 
 import gloam
+from gloam.core.frame import Frame
 
 LIGHTS = {
     "point": {"type": "point", "position": (-3, 4, -2), "intensity": 25, "radius": 0.3},
@@ -82,10 +83,11 @@ def main() -> None:
                 for k in range(7):
                     s = with_light(base, light, {"filter": "hard", "size": size})
                     s.lights[1].intensity = 1 + k  # a changed light: the buffer is re-rendered
-                    draws = r.draws(s)
+                    r.prepared(s)
+                    frame = Frame(r, s, s.camera, 1280, 720)
                     r.ctx.finish()
                     t0 = time.perf_counter()
-                    r.shadow_maps.update(s, draws)
+                    r.feature("shadows").maps.update(frame)
                     r.ctx.finish()
                     times.append((time.perf_counter() - t0) * 1000)
                 cells.append(f"{statistics.median(times[2:]):.1f} ms")
