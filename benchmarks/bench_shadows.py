@@ -4,7 +4,8 @@ Median ms/frame (readback included) for planar shadows and the shadow buffer
 (cached) with each filter, as a ratio
 to the same scene without shadows, for a point light at (-3, 4, -2) and a
 directional light travelling along (1, -2, 1); then the cost of one
-shadow-buffer render at 1024/2048/4096.
+shadow-buffer render at 1024/2048/4096, and the moment filters' prefilter (moments,
+Gaussian blur, mipmaps) per buffer render.
 
     .venv/bin/python benchmarks/bench_shadows.py [--frames 30]
 """
@@ -51,8 +52,11 @@ def main() -> None:
             f"renderer: {r.info()['renderer']}  (1280x720, samples 1, {args.frames} frames, "
             "median, shadow buffers cached)"
         )
-        print("| light | none ms | planar | hard | pcf (16 taps) | pcss (16 taps) |")
-        print("|---|---|---|---|---|---|")
+        print(
+            "| light | none ms | planar | hard | pcf (16 taps) | pcss (16 taps) | vsm | evsm "
+            "| msm |"
+        )
+        print("|---|---|---|---|---|---|---|---|---|")
         for name, light in LIGHTS.items():
             # "none" before and after (a shared machine drifts); a shadowed scene is
             # timed in one run, its buffer cached (alternating scenes would re-render it)
@@ -62,6 +66,9 @@ def main() -> None:
                 "hard": {"filter": "hard"},
                 "pcf": {"filter": "pcf"},
                 "pcss": {"filter": "pcss"},
+                "vsm": {"filter": "vsm"},
+                "evsm": {"filter": "evsm"},
+                "msm": {"filter": "msm"},
             }
             ms = {
                 name: median_ms(r, with_light(base, light, sh), args.frames, **kw)
@@ -91,6 +98,22 @@ def main() -> None:
                     r.ctx.finish()
                     times.append((time.perf_counter() - t0) * 1000)
                 cells.append(f"{statistics.median(times[2:]):.1f} ms")
+            print(f"| {name} | " + " | ".join(cells) + " |")
+        print()
+        print("| moment prefilter per buffer render (2048) | vsm | evsm | msm |")
+        print("|---|---|---|---|")
+        for name, light in LIGHTS.items():
+            cells = []
+            for filt in ("vsm", "evsm", "msm"):
+                times = []
+                for k in range(5):
+                    s = with_light(base, light, {"filter": filt})
+                    s.lights[1].intensity = 1 + k
+                    r.prepared(s)
+                    frame = Frame(r, s, s.camera, 1280, 720)
+                    slots = r.feature("shadows").maps.update(frame)
+                    times.append(slots[0][1].moments.ms)
+                cells.append(f"{statistics.median(times[1:]):.1f} ms")
             print(f"| {name} | " + " | ".join(cells) + " |")
 
 

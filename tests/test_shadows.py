@@ -118,7 +118,10 @@ def test_pcf_radius_is_a_uniform_not_a_recompile(renderer):
             {"technique": "stencil"},
             "lights[1].shadow.technique: expected 'map', 'planar' or 'raytraced'",
         ),
-        ({"filter": "vsm"}, "lights[1].shadow.filter: expected 'hard', 'pcf' or 'pcss'"),
+        (
+            {"filter": "soft"},
+            "lights[1].shadow.filter: expected 'hard', 'pcf', 'pcss', 'vsm', 'evsm' or 'msm'",
+        ),
         ({"size": 0}, "lights[1].shadow.size: expected a value >= 16"),
         (
             {"technique": "planar", "receiver": "floor"},

@@ -27,9 +27,10 @@ import numpy as np
 from .errors import GloamError
 from .scene import Scene
 from .scene_edits import with_technique
+from .techniques.shadows.family import soft_metrics
 from .techniques.shadows.metrics import compare_visibility
 
-TECHNIQUES = ("planar", "hard", "pcf", "pcss", "raytraced")
+TECHNIQUES = ("planar", "hard", "pcf", "pcss", "vsm", "evsm", "msm", "raytraced")
 
 
 @dataclass
@@ -62,17 +63,19 @@ class Comparison:
         lines = [
             f"light {self.light_index}, {self.width}x{self.height}, reference: ray-traced "
             f"({self.reference_samples} samples/pixel)",
-            "| technique | ms/frame | IoU | MAE | false shadow | missed shadow |",
-            "|---|---|---|---|---|---|",
+            "| technique | ms/frame | IoU | MAE | false shadow | missed shadow | penumbra MAE "
+            "| penumbra area | grain | bleed |",
+            "|---|---|---|---|---|---|---|---|---|---|",
         ]
         for r in self.results:
             if r.metrics is None:
-                lines.append(f"| {r.technique} | - | - | - | - | - |  ({r.note})")
+                lines.append(f"| {r.technique} | - | - | - | - | - | - | - | - | - |  ({r.note})")
                 continue
             m = r.metrics
             lines.append(
                 f"| {r.technique} | {r.ms:.1f} | {m['iou']:.4f} | {m['mae']:.4f} "
-                f"| {100 * m['false_shadow_rate']:.3f} % | {100 * m['missed_shadow_rate']:.2f} % |"
+                f"| {100 * m['false_shadow_rate']:.3f} % | {100 * m['missed_shadow_rate']:.2f} % "
+                f"| {m['pen_mae']:.3f} | {m['area']:.2f} | {m['grain']:.3f} | {m['bleed']:.3f} |"
             )
         return "\n".join(lines)
 
@@ -182,6 +185,9 @@ def compare(
         image = renderer.render(s, **kw)
         vis = renderer.render_aovs(s, ["visibility"], **kw)[key]
         metrics = compare_visibility(vis, ref_vis, mask)
+        metrics.update(
+            {k: v for k, v in soft_metrics(vis, ref_vis, mask).items() if k != "penumbra_pixels"}
+        )
         diff = difference_image(vis, ref_vis)
         diff[~mask] = (0, 0, 0)  # not judged
         out.results.append(TechniqueResult(t, ms, metrics, image, diff))

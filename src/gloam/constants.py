@@ -27,6 +27,9 @@ class ShadowFilter(IntEnum):
     HARD = 0
     PCF = 1
     PCSS = 2
+    VSM = 3
+    EVSM = 4
+    MSM = 5
 
 
 class EnvKind(IntEnum):
@@ -70,6 +73,10 @@ MAX_SCREEN_LIGHTS = 4
 MAX_LIGHTS = 16
 #: views of a point light's shadow buffer (a 3 x 2 atlas of cube faces)
 CUBE_VIEWS = 6
+#: exponential variance shadow maps: the positive and negative warps' exponents
+#: (32-bit float moments: e^(2 * 40) stays below the float range)
+EVSM_POSITIVE = 40
+EVSM_NEGATIVE = 8
 
 #: bits of an object's flags (the per-object record, core/object.glsl)
 OBJECT_DOUBLE_SIDED = 1
@@ -93,6 +100,8 @@ CONSTANTS = {
     "MAX_SCREEN_LIGHTS": MAX_SCREEN_LIGHTS,
     "MAX_LIGHTS": MAX_LIGHTS,
     "CUBE_VIEWS": CUBE_VIEWS,
+    "EVSM_POSITIVE": EVSM_POSITIVE,
+    "EVSM_NEGATIVE": EVSM_NEGATIVE,
     "OBJECT_DOUBLE_SIDED": OBJECT_DOUBLE_SIDED,
     "OBJECT_RECEIVE_SHADOWS": OBJECT_RECEIVE_SHADOWS,
     "OBJECT_FOG": OBJECT_FOG,

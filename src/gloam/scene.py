@@ -179,7 +179,9 @@ class Camera(Model):
 
 
 SHADOW_TECHNIQUES = ("map", "planar", "raytraced")
-SHADOW_FILTERS = ("hard", "pcf", "pcss")
+SHADOW_FILTERS = ("hard", "pcf", "pcss", "vsm", "evsm", "msm")
+#: filters that read prefiltered moments of the depth (gloam.techniques.shadows.moments)
+MOMENT_FILTERS = ("vsm", "evsm", "msm")
 
 
 class Shadow(Model):
@@ -188,7 +190,11 @@ class Shadow(Model):
     Bias values are in world units scaled as documented in docs/scene-format.md."""
 
     technique: Literal["map", "planar", "raytraced"] = "map"
-    filter: Literal["hard", "pcf", "pcss"] = "pcf"
+    filter: Literal["hard", "pcf", "pcss", "vsm", "evsm", "msm"] = Field(
+        "pcf",
+        description="hard, pcf (fixed radius), pcss (soft, contact hardening, from the "
+        "light's size); vsm, evsm, msm: prefiltered moment shadow maps (soft with a light size)",
+    )
     size: int = Field(2048, ge=16, description="shadow-buffer size in texels (per cube face)")
     bias: float = Field(
         0.0005, ge=0.0, le=1.0, description="constant depth bias (light depth 0..1)"
@@ -199,6 +205,20 @@ class Shadow(Model):
     samples: int = Field(
         16, ge=1, le=4096, description="PCF/PCSS taps (<= 32) or ray-traced samples per pixel"
     )
+    blur: float = Field(
+        2.0,
+        ge=0.0,
+        le=64.0,
+        description="vsm, evsm, msm: Gaussian prefilter radius in texels (the penumbra "
+        "of a light without a size)",
+    )
+    bleeding: float | None = Field(
+        None,
+        ge=0.0,
+        lt=1.0,
+        description="vsm, evsm, msm: light-bleeding reduction, visibility below it cut to "
+        "0 (default: 0.3 vsm, 0.05 evsm and msm)",
+    )
     cull: Literal["none", "front", "back"] = Field("none", description="shadow-pass face culling")
     receiver: str | None = Field(None, description="planar: name of the receiving planar object")
     darkness: float = Field(
@@ -208,7 +228,7 @@ class Shadow(Model):
 
     @model_validator(mode="after")
     def _check(self) -> Shadow:
-        if self.technique in ("map",) and self.filter != "hard" and self.samples > 32:
+        if self.technique == "map" and self.filter in ("pcf", "pcss") and self.samples > 32:
             raise ValueError(f"samples: at most 32 taps for filter '{self.filter}'")
         if self.technique == "planar" and self.receiver is None:
             raise ValueError("receiver: planar shadows need the name of their receiver object")

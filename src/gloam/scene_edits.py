@@ -68,7 +68,7 @@ def with_technique(scene: Scene, light_index: int, technique: str) -> Scene | No
         base.update(technique="raytraced")
     else:
         base.update(technique="map", filter=technique)
-    if technique in ("hard", "pcf", "pcss", "planar"):
+    if technique in ("hard", "pcf", "pcss", "planar", "vsm", "evsm", "msm"):
         base["samples"] = min(base.get("samples", 16), MAX_TAPS)
     light.shadow = Shadow(**base)
     return s

@@ -19,6 +19,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
+
 def scene_from_dict(data: dict, source: str = "<scene>", base_dir: Path | None = None) -> Scene:
     """Validate a plain dict (as read from TOML) into a Scene; raises SceneError."""
     try:

@@ -61,6 +61,9 @@ PLUG_POINTS: dict[str, PlugPoint] = {
     "shade": PlugPoint("single", "vec3 shade(Surface s, vec3 P, vec3 V)", "core/unlit.glsl"),
     # vec3 shading_normal(vec3 N): the normal the surface shades with
     "normal": PlugPoint("single", "vec3 shading_normal(vec3 N)", "core/geometric_normal.glsl"),
+    # per fragment, once the surface is known, in uniform control flow (a hook may
+    # take derivatives): void f(Surface s, vec3 P)
+    "surface": PlugPoint("hooks", "void plug_surface(Surface s, vec3 P)", call="{f}(s, P);"),
     # per vertex, after the transform (world position and normal)
     "vertex": PlugPoint("hooks", "void plug_vertex(vec3 P, vec3 N)", call="{f}(P, N);"),
     # after shading, in order: c = f(c, s, P, V)
@@ -145,6 +148,7 @@ def compose(
     """Full GLSL source of ``name`` with includes expanded, plug points filled
     from ``plugs`` and the constants and defines prepended."""
     files: list[str] = []
+    plugged: set[str] = set()  # chunks a plug brought in: once per program
 
     def expand(fname: str, stack: tuple[str, ...], lines=None) -> list[str]:
         if fname in stack:
@@ -164,7 +168,9 @@ def compose(
                 for generated in plug_lines(p.group(1), plugs):
                     g = _INCLUDE.match(generated)
                     if g:
-                        out.extend(expand(g.group(1), (*stack, fname)))
+                        if g.group(1) not in plugged:
+                            plugged.add(g.group(1))
+                            out.extend(expand(g.group(1), (*stack, fname)))
                     else:
                         out.append(generated)
                 out.append(f"#line {no + 1} {index}")

@@ -145,5 +145,3 @@ def format_validation_error(exc: ValidationError, source: str, root: type[BaseMo
     more = len({tuple(e["loc"][:2]) for e in errors}) - 1
     tail = f" (and {more} more error{'s' if more > 1 else ''})" if more > 0 else ""
     return f"{source}: {first}{tail}"
-
-

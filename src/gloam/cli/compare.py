@@ -23,7 +23,7 @@ def add_parsers(sub) -> None:
         type=name_list("technique", _techniques),
         default=None,
         metavar="LIST",
-        help="comma list of planar, hard, pcf, pcss, raytraced (default: all)",
+        help="comma list of planar, hard, pcf, pcss, vsm, evsm, msm, raytraced (default: all)",
     )
     c.add_argument(
         "--light",

@@ -1,6 +1,7 @@
 // core/forward.frag -- the camera pass: surface -> shading -> colour hooks -> output.
 // Output is linear RGB; the sRGB framebuffer encodes it (REFERENCE.md: lighting
 // in linear light, output encoded to sRGB). Techniques attach at the plug points:
+//   surface     void f(Surface s, vec3 P), in uniform control flow (shadows' filters)
 //   visibility  float light_visibility(int i, vec3 P, vec3 N)   (shadows)
 //   shade       vec3 shade(Surface s, vec3 P, vec3 V)            (Blinn-Phong)
 //   color       c = f(c, s, P, V), in order                      (environment, fog)
@@ -15,12 +16,14 @@ uniform int u_visibility_light;   // the visibility AOV: which light (lights.gls
 #endif
 
 #include "core/material.glsl"
+#plug surface
 #plug visibility
 #plug shade
 #plug color
 
 void main() {
     Surface s = material_surface(v_normal);
+    plug_surface(s, v_world);
 #ifdef VISIBILITY_OUTPUT
     frag_color = vec4(light_visibility(u_visibility_light, v_world, s.geometric), 0.0, 0.0, 1.0);
     return;

@@ -54,21 +54,46 @@ uniform vec4 u_shadow_light[SHADOW_SLOTS];
 uniform mat4 u_shadow_matrix[SHADOW_MAX_VIEWS];
 uniform vec4 u_shadow_tile[SHADOW_MAX_VIEWS];
 uniform vec2 u_poisson[MAX_TAPS];
+uniform vec4 u_shadow_moment[SHADOW_SLOTS];
 uniform sampler2DShadow u_shadow_cmp_0;
 uniform sampler2D u_shadow_raw_0;
+#if SHADOW_FILTER_0 >= FILTER_VSM
+uniform sampler2D u_shadow_moments_0;
+#else
+#define u_shadow_moments_0 u_shadow_raw_0
+#endif
 #endif
 #if SHADOW_SLOTS > 1
 uniform sampler2DShadow u_shadow_cmp_1;
 uniform sampler2D u_shadow_raw_1;
+#if SHADOW_FILTER_1 >= FILTER_VSM
+uniform sampler2D u_shadow_moments_1;
+#else
+#define u_shadow_moments_1 u_shadow_raw_1
+#endif
 #endif
 #if SHADOW_SLOTS > 2
 uniform sampler2DShadow u_shadow_cmp_2;
 uniform sampler2D u_shadow_raw_2;
+#if SHADOW_FILTER_2 >= FILTER_VSM
+uniform sampler2D u_shadow_moments_2;
+#else
+#define u_shadow_moments_2 u_shadow_raw_2
+#endif
 #endif
 #if SHADOW_SLOTS > 3
 uniform sampler2DShadow u_shadow_cmp_3;
 uniform sampler2D u_shadow_raw_3;
+#if SHADOW_FILTER_3 >= FILTER_VSM
+uniform sampler2D u_shadow_moments_3;
+#else
+#define u_shadow_moments_3 u_shadow_raw_3
 #endif
+#endif
+
+// the radius (world units, at the receiver) of the last PCF/PCSS kernel: the
+// quad average of shadows/shadows.glsl is applied only to kernels wider than a pixel
+float g_filter_world = 0.0;
 
 // Interleaved gradient noise (Jimenez 2014): a per-pixel rotation of the disk.
 float shadow_noise() {
@@ -156,65 +181,83 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, int k, ShadowCoord sc, int
     float size = u_shadow_size[k].y;
     float near = u_shadow_size[k].z;
     float zr = linear_depth(k, sc.z);
-    // 1. blocker search over the light's footprint on the near plane
+    // 1. blocker search. A texel blocks P only if it lies inside the cone from P to
+    // the light's disc at its own depth: that cone is widest at the near plane
+    // (the search radius) and a texel or two wide for a blocker touching P. Taps
+    // at log-spaced radii (from one texel to the search radius, golden-angle
+    // turns, each weighted by the area it stands for, r^2) find contact
+    // blockers and distant ones alike; uniform taps over the near-plane disc
+    // miss the small cones of nearby blockers.
     float search = persp ? size * (zr - near) / (zr * near) : size * (zr - near);
-    // at most 48 texels (96 for a directional view, fitted tightly, so its texels are small)
-    search = clamp(search * sc.tile.z, texel.x, (persp ? 48.0 : 96.0) * texel.x);
-    float a = 6.2831853 * shadow_noise();
-    mat2 rot = mat2(cos(a), sin(a), -sin(a), cos(a));
-    float blockers = 0.0;
+    search = clamp(search * sc.tile.z, 1.5 * texel.x, 0.25 * sc.tile.z);
+    float rmin = min(1.0 * texel.x, search);
+    float ratio = search / rmin;
+    float a0 = 6.2831853 * shadow_noise();
+    float wsum = 0.0;
     float zsum = 0.0;
     for (int t = 0; t < taps; ++t) {
-        vec2 uv = clamp_tile(sc.uv + rot * u_poisson[t] * search, sc.tile, texel);
+        float u = (float(t) + 0.5) / float(taps);
+        float rho = rmin * pow(ratio, u);
+        float ang = a0 + 2.39996323 * float(t);
+        vec2 uv = clamp_tile(sc.uv + rho * vec2(cos(ang), sin(ang)), sc.tile, texel);
         float d = textureLod(raw, uv, 0.0).r;
-        // a blocker only if it lies inside the cone from P to the light's disc at
-        // its own depth (the search radius is that cone's width at the near plane)
         float zt = linear_depth(k, d);
         float cone = (persp ? size * (zr - zt) / (zr * zt) : size * (zr - zt)) * sc.tile.z;
         cone = max(cone, 1.5 * texel.x);   // an ideal (zero-size) light: a hard shadow
-        if (d < sc.depth && length(u_poisson[t]) * search <= cone) {
-            blockers += 1.0;
-            zsum += zt;
+        if (d < sc.depth && rho <= cone) {
+            float wt = rho * rho;
+            wsum += wt;
+            zsum += wt * zt;
         }
     }
-    if (blockers == 0.0) return 1.0;
-    float zb = zsum / blockers;
+    if (wsum == 0.0) return 1.0;
+    float zb = zsum / wsum;
     // 2. penumbra width from similar triangles, in uv of the view
     float w = persp ? size * (zr - zb) / zb / zr : size * (zr - zb);
     float radius = max(w * sc.tile.z / texel.x, 0.5);
     // 3. PCF of that width
-    return shadow_pcf(cmp, sc, min(radius, 128.0), taps);
+    radius = min(radius, 256.0);
+    g_filter_world = radius * u_shadow_texel[k] * (persp ? zr : 1.0);
+    return shadow_pcf(cmp, sc, radius, taps);
 }
 
-float shadow_lookup(sampler2DShadow cmp, sampler2D raw, int k, int kind, int cube,
-                    vec3 P, vec3 N) {
+#include "shadows/moments.glsl"
+
+float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, int k, int kind,
+                    int cube, vec3 P, vec3 N) {
     ShadowCoord sc = shadow_coord(k, cube, P, N);
     // outside a one-view buffer (a directional view fitted to the casters): lit
     vec2 inside = step(vec2(0.0), sc.uv) * step(sc.uv, vec2(1.0));
     if (cube == 0 && inside.x * inside.y == 0.0) return 1.0;
     int taps = int(u_shadow_params[k].w);
+    g_filter_world = 0.0;
+    if (kind == FILTER_PCF) {
+        float zr = u_shadow_light[k].w > 0.5 ? linear_depth(k, sc.z) : 1.0;
+        g_filter_world = u_shadow_size[k].x * u_shadow_texel[k] * zr;
+    }
     float v = kind == FILTER_HARD ? texture(cmp, vec3(sc.uv, sc.depth))
             : kind == FILTER_PCF ? shadow_pcf(cmp, sc, u_shadow_size[k].x, taps)
-            : shadow_pcss(cmp, raw, k, sc, taps);
+            : kind == FILTER_PCSS ? shadow_pcss(cmp, raw, k, sc, taps)
+            : shadow_moments(mom, k, kind, sc);
     return sc.depth >= 1.0 ? 1.0 : v;   // beyond the light's far plane: unshadowed
 }
 
 float shadow_map_visibility(int k, vec3 P, vec3 N) {
 #if SHADOW_SLOTS > 0
-    if (k == 0) return shadow_lookup(u_shadow_cmp_0, u_shadow_raw_0, 0, SHADOW_FILTER_0, SHADOW_CUBE_0,
-                                     P, N);
+    if (k == 0) return shadow_lookup(u_shadow_cmp_0, u_shadow_raw_0, u_shadow_moments_0, 0,
+                                     SHADOW_FILTER_0, SHADOW_CUBE_0, P, N);
 #endif
 #if SHADOW_SLOTS > 1
-    if (k == 1) return shadow_lookup(u_shadow_cmp_1, u_shadow_raw_1, 1, SHADOW_FILTER_1, SHADOW_CUBE_1,
-                                     P, N);
+    if (k == 1) return shadow_lookup(u_shadow_cmp_1, u_shadow_raw_1, u_shadow_moments_1, 1,
+                                     SHADOW_FILTER_1, SHADOW_CUBE_1, P, N);
 #endif
 #if SHADOW_SLOTS > 2
-    if (k == 2) return shadow_lookup(u_shadow_cmp_2, u_shadow_raw_2, 2, SHADOW_FILTER_2, SHADOW_CUBE_2,
-                                     P, N);
+    if (k == 2) return shadow_lookup(u_shadow_cmp_2, u_shadow_raw_2, u_shadow_moments_2, 2,
+                                     SHADOW_FILTER_2, SHADOW_CUBE_2, P, N);
 #endif
 #if SHADOW_SLOTS > 3
-    if (k == 3) return shadow_lookup(u_shadow_cmp_3, u_shadow_raw_3, 3, SHADOW_FILTER_3, SHADOW_CUBE_3,
-                                     P, N);
+    if (k == 3) return shadow_lookup(u_shadow_cmp_3, u_shadow_raw_3, u_shadow_moments_3, 3,
+                                     SHADOW_FILTER_3, SHADOW_CUBE_3, P, N);
 #endif
     return 1.0;
 }

@@ -6,6 +6,15 @@
 //       SHADOW_SLOT_SCREEN - slot (planar or ray-traced: shadows/screen_visibility.glsl)
 //   u_light_shadow_slot[i] == SHADOW_SLOT_NONE: no shadow
 // Objects without OBJECT_RECEIVE_SHADOWS see every light (core/object.glsl).
+//
+// The visibilities are computed once per fragment, before shading, by the
+// `surface` hook shadow_surface() (in uniform control flow): the stochastic
+// filters (PCF and PCSS: taps turned per pixel) are averaged over the 2x2 pixel
+// quad through fine derivatives, four times the taps for no extra fetch, which
+// smooths their grain (the quad's other pixels are the same surface: helper
+// invocations extend it, they never read another object). Only where the
+// filter kernel is wider than a pixel or two: a 2x2 average would widen a
+// narrow penumbra and show its blocks.
 #ifdef USE_SHADOW_MAPS
 #include "shadows/shadow_map.glsl"
 #endif
@@ -13,9 +22,27 @@
 #include "shadows/screen_visibility.glsl"
 #endif
 
+#extension GL_ARB_derivative_control : enable
 uniform int u_light_shadow_slot[NUM_LIGHTS];
+uniform int u_light_soft[NUM_LIGHTS];   // 1: a stochastic filter (quad-averaged)
+float g_light_vis[NUM_LIGHTS];
 
-float light_visibility(int i, vec3 P, vec3 N) {
+// v averaged with its three neighbours in the 2x2 pixel quad (fine derivatives:
+// dFdxFine(v) = v(right column) - v(left column) of the pixel's quad row)
+float quad_average(float v) {
+#ifdef GL_ARB_derivative_control
+    float sx = (int(gl_FragCoord.x) & 1) == 0 ? 1.0 : -1.0;
+    float sy = (int(gl_FragCoord.y) & 1) == 0 ? 1.0 : -1.0;
+    float vx = v + sx * dFdxFine(v);
+    float vy = v + sy * dFdyFine(v);
+    float vxy = vx + sy * dFdyFine(vx);
+    return 0.25 * (v + vx + vy + vxy);
+#else
+    return v;   // coarse derivatives only: no quad average
+#endif
+}
+
+float light_visibility_raw(int i, vec3 P, vec3 N) {
     int k = u_light_shadow_slot[i];
     if (k == SHADOW_SLOT_NONE || !object_flag(OBJECT_RECEIVE_SHADOWS)) return 1.0;
 #ifdef USE_SCREEN_VISIBILITY
@@ -26,4 +53,29 @@ float light_visibility(int i, vec3 P, vec3 N) {
 #else
     return 1.0;
 #endif
+}
+
+void shadow_surface(Surface s, vec3 P) {
+#ifdef GL_ARB_derivative_control
+    float pixel = max(length(dFdxFine(P)), length(dFdyFine(P)));   // world size of a pixel
+#else
+    float pixel = 1e30;
+#endif
+    for (int i = 0; i < NUM_LIGHTS; ++i) {
+#ifdef USE_SHADOW_MAPS
+        g_filter_world = 0.0;
+#endif
+        float v = light_visibility_raw(i, P, s.geometric);
+        float q = quad_average(v);   // every pixel of the quad runs it: uniform
+#ifdef USE_SHADOW_MAPS
+        float wide = clamp((g_filter_world / max(pixel, 1e-20) - 1.5) * 0.5, 0.0, 1.0);
+#else
+        float wide = 0.0;
+#endif
+        g_light_vis[i] = u_light_soft[i] == 1 ? mix(v, q, wide) : v;
+    }
+}
+
+float light_visibility(int i, vec3 P, vec3 N) {
+    return g_light_vis[i];
 }

@@ -29,6 +29,7 @@ class ShadowFrame:
     slots: list = field(default_factory=list)  # (light index, ShadowMap) per buffer slot
     screen: ScreenState = field(default_factory=ScreenState)
     codes: bytes = b""
+    soft: bytes = b""  # per non-ambient light: 1 when its filter is stochastic
 
 
 class ShadowsFeature(Feature):
@@ -58,7 +59,9 @@ class ShadowsFeature(Feature):
         code.update({c.light_index: SHADOW_SLOT_SCREEN - c.channel for c in screen.channels})
         lit = [i for i, light in enumerate(frame.scene.lights) if light.type != "ambient"]
         codes = np.array([code.get(i, SHADOW_SLOT_NONE) for i in lit], "i4").tobytes()
-        frame.data[self.name] = ShadowFrame(slots, screen, codes)
+        soft_lights = {i for i, m in slots if m.shadow.filter in ("pcf", "pcss")}
+        soft = np.array([int(i in soft_lights) for i in lit], "i4").tobytes()
+        frame.data[self.name] = ShadowFrame(slots, screen, codes, soft)
 
     def contribute(self, frame, pass_name: str) -> Contribution | None:
         st = frame.data.get(self.name)
@@ -76,6 +79,7 @@ class ShadowsFeature(Feature):
             defines["USE_SCREEN_VISIBILITY"] = True
         if pass_name != "volumetric":
             plugs.append(Plug("visibility", "shadows/shadows.glsl"))
+            plugs.append(Plug("surface", "shadows/shadows.glsl", "shadow_surface", self.order))
         return Contribution(defines, tuple(plugs))
 
     def bind(self, frame, program, pass_name: str) -> None:
@@ -83,6 +87,7 @@ class ShadowsFeature(Feature):
         if pass_name not in SHADOWED_PASSES or st is None:
             return
         set_uniform(program, "u_light_shadow_slot", st.codes)
+        set_uniform(program, "u_light_soft", st.soft)
         if st.slots:
             for name, value in self.maps.uniforms(st.slots, frame.units).items():
                 set_uniform(program, name, value)

@@ -20,6 +20,7 @@ from ...constants import CUBE_VIEWS, MAX_SHADOW_MAPS, MAX_TAPS, ShadowFilter
 from ...core.frame import set_uniform
 from ...core.state import PassState
 from ...errors import GloamError
+from ...scene import MOMENT_FILTERS
 from ...transforms import look_at, orthographic, perspective
 
 #: buffers kept per light: a frame and its environment captures (which leave the
@@ -102,9 +103,7 @@ def drawn(frame) -> list[Drawn]:
     corners = lo[:, None, :] + (hi - lo)[:, None, :] * _CORNER_BITS  # (N, 8, 3)
     world = np.einsum("nij,nkj->nki", models[:, :3, :3], corners) + models[:, None, :3, 3]
     wlo, whi = world.min(axis=1), world.max(axis=1)
-    return [
-        Drawn(objs[i], model, (wlo[k], whi[k])) for k, (i, _g, model) in enumerate(items)
-    ]
+    return [Drawn(objs[i], model, (wlo[k], whi[k])) for k, (i, _g, model) in enumerate(items)]
 
 
 def _any_up(d: np.ndarray) -> np.ndarray:
@@ -135,6 +134,9 @@ class LightFrustum:
     light_size: float  # PCSS light size in the view's uv units (see shadow_map.glsl)
     atlas: tuple[int, int]  # texture size (w, h)
     light_vec: tuple[float, float, float]  # position, or direction towards the light
+    #: the linear depths the casters span (moment maps normalize depth to it: what
+    #: lies beyond the farthest caster is shadowed alike whatever its depth)
+    caster_range: tuple[float, float] = (0.0, 1.0)
 
 
 def fit_bounds(light, casters, bounds):
@@ -229,6 +231,8 @@ def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
             c = (lo + hi) / 2
             lo, hi = c - width / 2, c + width / 2
             proj = orthographic(lo[0], hi[0], lo[1], hi[1], near, far)
+        c_near = max(-chi[2], near)
+        c_far = min(-clo[2] + 0.05 * (clo[2] - chi[2]) + 1e-3, far)
         return LightFrustum(
             [ShadowView(view, proj, (0, 0, 1, 1), (0, 0, size, size))],
             False,
@@ -238,6 +242,7 @@ def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
             tan_half / width,
             (size, size),
             tuple(-d),
+            (float(c_near), float(max(c_far, c_near + 1e-3))),
         )
     pos = np.asarray(light.position, float)
     dists = np.linalg.norm(all_corners - pos, axis=1)
@@ -253,6 +258,10 @@ def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
         else math.atan(math.sqrt(2.0))
     )  # a cube face's corner direction is 54.7 deg off its axis
     near = max(min(to_box) * math.cos(half) * 0.95, far * 1e-3, 1e-3)
+    caster_far = max(
+        float(np.linalg.norm(_corners(lo, hi) - pos, axis=1).max()) for lo, hi in casters
+    )
+    caster_range = (float(near), float(min(caster_far * 1.05 + 1e-3, far)))
     if light.type == "spot":
         axis = np.asarray(light.axis(), float)
         fov = min(2 * light.outer + 2.0, 179.0)
@@ -268,6 +277,7 @@ def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
             light.radius / (2 * half),
             (size, size),
             tuple(pos),
+            caster_range,
         )
     proj = perspective(90.0, 1.0, near, far)
     views = []
@@ -280,7 +290,15 @@ def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
             )
         )
     return LightFrustum(
-        views, True, near, far, 2.0 / size, light.radius / 2.0, (3 * size, 2 * size), tuple(pos)
+        views,
+        True,
+        near,
+        far,
+        2.0 / size,
+        light.radius / 2.0,
+        (3 * size, 2 * size),
+        tuple(pos),
+        caster_range,
     )
 
 
@@ -296,10 +314,13 @@ class ShadowMap:
     raw: object  # sampler returning depth
     shadow: object  # the light's Shadow settings
     extra: list = field(default_factory=list)
+    moments: object = None  # a MomentMap for filters vsm, evsm, msm
 
     def release(self) -> None:
         for r in (self.cmp, self.raw, self.fbo, self.texture, *self.extra):
             r.release()
+        if self.moments is not None:
+            self.moments.release()
 
 
 class ShadowMaps:
@@ -393,21 +414,26 @@ class ShadowMaps:
             frame.draw_batches(prog, state, casters_only=True)
         PassState(v.viewport).apply(ctx)  # offset and scissor off again
         self.r.stats["shadow_passes"] += 1
-        return ShadowMap(key, fr, tex, fbo, cmp, raw, sh)
+        m = ShadowMap(key, fr, tex, fbo, cmp, raw, sh)
+        if sh.filter in MOMENT_FILTERS:
+            from .moments import build
+
+            m.moments = build(self.r, tex, fr, sh)
+        return m
 
     def uniforms(self, slots: list[tuple[int, ShadowMap]], units) -> dict[str, object]:
         """Uniform values for shadows/shadow_map.glsl; each slot's two samplers bound
         at the units named shadow_cmp_k and shadow_raw_k.
 
         Slot k's views are at 6k .. 6k + 5 of the view arrays."""
-        faces, params, sizes, lightv, texel = [], [], [], [], []
+        faces, params, sizes, lightv, texel, moment, mrange = [], [], [], [], [], [], []
         mats = np.zeros((CUBE_VIEWS * len(slots), 4, 4), "f4")
         tiles = np.zeros((CUBE_VIEWS * len(slots), 4), "f4")
         u: dict[str, object] = {}
         for k, (_i, m) in enumerate(slots):
             fr, sh = m.frustum, m.shadow
             faces.append(len(fr.views))
-            taps = 1 if sh.filter == "hard" else min(sh.samples, MAX_TAPS)
+            taps = min(sh.samples, MAX_TAPS) if sh.filter in ("pcf", "pcss") else 1
             params.append((sh.bias, sh.normal_bias, FILTERS[sh.filter], taps))
             sizes.append((sh.pcf_radius, fr.light_size, fr.near, fr.far))
             lightv.append((*fr.light_vec, 1.0 if fr.perspective else 0.0))
@@ -417,6 +443,11 @@ class ShadowMaps:
                 tiles[CUBE_VIEWS * k + f] = v.tile
             u[f"u_shadow_cmp_{k}"] = units.bind(m.cmp, f"shadow_cmp_{k}")
             u[f"u_shadow_raw_{k}"] = units.bind(m.raw, f"shadow_raw_{k}")
+            mm = m.moments
+            if mm is not None:
+                u[f"u_shadow_moments_{k}"] = units.bind(mm.texture, f"shadow_moments_{k}")
+            moment.append((mm.bleeding, mm.tile, mm.top, 0.0) if mm else (0.0, 0.0, 0.0, 0.0))
+            mrange.append(fr.caster_range)
         if slots:
             u["u_shadow_faces"] = np.array(faces, "i4").tobytes()
             u["u_shadow_params"] = np.array(params, "f4").tobytes()
@@ -426,6 +457,8 @@ class ShadowMaps:
             u["u_shadow_matrix"] = mats.tobytes()
             u["u_shadow_tile"] = tiles.tobytes()
             u["u_poisson"] = POISSON_DISK.astype("f4").tobytes()
+            u["u_shadow_moment"] = np.array(moment, "f4").tobytes()
+            u["u_shadow_moment_range"] = np.array(mrange, "f4").tobytes()
         return u
 
     def defines(self, slots: list[tuple[int, ShadowMap]]) -> dict[str, object]:

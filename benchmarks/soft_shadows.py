@@ -1,0 +1,89 @@
+"""Soft shadows against the ray-traced reference over a seeded family of scenes
+(gloam.techniques.shadows.family: casters resting, floating and a thin pole;
+point and spot lights of radius 0.1-0.8, directional of 0.5-5 degrees), each
+filter at shadow size 2048. Prints per filter the worst pen_mae, area (the
+farthest from 1), grain and bleed over the family, next to the targets, and
+the per-scene table with --all. Also the prefilter cost of the moment filters.
+
+    .venv/bin/python benchmarks/soft_shadows.py [--scenes 20] [--size 256x192] [--all]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import gloam
+from gloam.techniques.shadows.family import REFERENCE_SAMPLES, evaluate, soft_family
+
+TARGETS = {
+    "pcss": {"pen_mae": 0.06, "area": (0.75, 1.33), "grain": 0.02, "bleed": 0.01},
+    "vsm": {"pen_mae": 0.10, "area": (0.6, 1.6), "grain": 0.02, "bleed": 0.02},
+    "evsm": {"pen_mae": 0.10, "area": (0.6, 1.6), "grain": 0.02, "bleed": 0.02},
+    "msm": {"pen_mae": 0.10, "area": (0.6, 1.6), "grain": 0.02, "bleed": 0.02},
+}
+
+
+def worst(rows: list[dict]) -> dict:
+    return {
+        "pen_mae": max(r["pen_mae"] for r in rows),
+        "area": max((r["area"] for r in rows), key=lambda a: max(a, 1 / max(a, 1e-9))),
+        "area_min": min(r["area"] for r in rows),
+        "area_max": max(r["area"] for r in rows),
+        "grain": max(r["grain"] for r in rows),
+        "bleed": max(r["bleed"] for r in rows),
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenes", type=int, default=20)
+    ap.add_argument("--size", default="256x192")
+    ap.add_argument("--filters", default="pcf,pcss,vsm,evsm,msm")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--all", action="store_true", help="print every scene's figures")
+    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--only", default="", help="comma list of scene indices")
+    args = ap.parse_args()
+    w, h = (int(v) for v in args.size.split("x"))
+    filters = args.filters.split(",")
+    family = soft_family(args.scenes, args.seed, w, h)
+    if args.only:
+        family = [family[int(k)] for k in args.only.split(",")]
+    per: dict[str, list[dict]] = {f: [] for f in filters}
+    t0 = time.perf_counter()
+    with gloam.Renderer() as r:
+        for fam in family:
+            ref = mask = None
+            for f in filters:
+                m, _vis, ref, mask = evaluate(r, fam, f, ref, mask)
+                per[f].append({"scene": fam.name, **m})
+            if args.all:
+                print(fam.name, {f: {k: round(v, 3) for k, v in per[f][-1].items()
+                                     if k != "scene"} for f in filters}, flush=True)  # fmt: skip
+    summary = {f: worst(rows) for f, rows in per.items()}
+    if args.json:
+        print(json.dumps({"summary": summary, "scenes": per}, indent=2))
+        return
+    print(f"\n{len(family)} scenes, {w}x{h}, reference {REFERENCE_SAMPLES} rays, "
+          f"{time.perf_counter() - t0:.0f} s")  # fmt: skip
+    print("| filter | worst pen_mae | area range | worst grain | worst bleed |")
+    print("|---|---|---|---|---|")
+    for f, s in summary.items():
+        t = TARGETS.get(f)
+
+        def mark(ok: bool, t=t) -> str:
+            return "" if t is None else (" ok" if ok else " MISSED")
+
+        area_ok = t is not None and t["area"][0] <= s["area_min"] and s["area_max"] <= t["area"][1]
+        print(
+            f"| {f} | {s['pen_mae']:.3f}{mark(t and s['pen_mae'] <= t['pen_mae'])} | "
+            f"{s['area_min']:.2f}-{s['area_max']:.2f}{mark(area_ok)} | "
+            f"{s['grain']:.3f}{mark(t and s['grain'] <= t['grain'])} | "
+            f"{s['bleed']:.3f}{mark(t and s['bleed'] <= t['bleed'])} |"
+        )
+
+
+if __name__ == "__main__":
+    main()

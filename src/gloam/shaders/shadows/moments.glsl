@@ -1,0 +1,139 @@
+// shadows/moments.glsl -- filterable shadow maps: the visibility from prefiltered
+// moments of the light depth (shadows/moments.frag; blurred and mipmapped once
+// per buffer render), for slots whose SHADOW_FILTER_k is FILTER_VSM, FILTER_EVSM
+// or FILTER_MSM. Depth z is the normalized linear light depth in [0, 1].
+//   VSM  (Donnelly and Lauritzen 2006): Chebyshev's bound from (E z, E z^2);
+//   EVSM (Lauritzen et al. 2008): the bound of both exponential warps, the smaller;
+//   MSM  (Peters and Klein 2015): four moments, the Hamburger reconstruction.
+// Light bleeding (a lit gap where shadows overlap): visibility below u_shadow_moment.x
+// is cut to 0 and the rest rescaled.
+// With a light size (u_shadow_size.y > 0), soft shadows with contact hardening at a
+// constant four fetches: the moments over the light's footprint (mip levels of
+// the search region, as PCSS's) give the blockers' mean depth (z_b = (E z - p z) /
+// (1 - p), p the lit share: variance soft shadow maps, Yang et al. 2010); the
+// penumbra width from similar triangles picks the level the visibility is read at.
+// Without one, the Gaussian prefilter (shadow.blur) is the penumbra.
+// Reads: u_shadow_moment[k] (x: bleeding, y: moment texels per tile, z: top mip
+// level), u_shadow_moment_range[k], and shadow_map.glsl's per-slot uniforms.
+
+uniform vec2 u_shadow_moment_range[SHADOW_SLOTS];   // the casters' linear depths
+
+float moment_depth(int k, float lin) {
+    vec2 r = u_shadow_moment_range[k];
+    return clamp((lin - r.x) / (r.y - r.x), 0.0, 1.0);
+}
+
+float chebyshev(vec2 m, float t, float min_var) {
+    if (t <= m.x) return 1.0;
+    float var = max(m.y - m.x * m.x, min_var);
+    float d = t - m.x;
+    return var / (var + d * d);
+}
+
+float reduce_bleeding(float p, float amount) {
+    return clamp((p - amount) / (1.0 - amount), 0.0, 1.0);
+}
+
+// MSM: the shadow intensity (1 - visibility) of depth z from moments b (Hamburger,
+// Peters and Klein 2015, Algorithm 2)
+float msm_intensity(vec4 b, float z) {
+    b = mix(b, vec4(0.5, 1.0 / 3.0, 0.25, 0.2), 2e-4);   // keep the Hankel matrix regular
+    // B c = (1, z, z^2), B = [[1, b1, b2], [b1, b2, b3], [b2, b3, b4]], solved
+    // through B's LDL^T factorization (better conditioned than an inverse)
+    float l32d22 = b.z - b.x * b.y;
+    float d22 = b.y - b.x * b.x;
+    float d33d22 = (b.w - b.y * b.y) * d22 - l32d22 * l32d22;
+    float l32 = l32d22 / d22;
+    vec3 c = vec3(1.0, z, z * z);
+    c.y -= b.x;
+    c.z -= b.y + l32 * c.y;
+    c.y /= d22;
+    c.z *= d22 / d33d22;
+    c.y -= l32 * c.z;
+    c.x -= dot(c.yz, b.xy);
+    // roots z2 <= z3 of c3 x^2 + c2 x + c1 = 0
+    float p = c.y / c.z;
+    float q = c.x / c.z;
+    float r = sqrt(max(p * p * 0.25 - q, 0.0));
+    float z2 = -p * 0.5 - r;
+    float z3 = -p * 0.5 + r;
+    if (z <= z2) return 0.0;
+    if (z <= z3) return (z * z3 - b.x * (z + z3) + b.y) / ((z3 - z2) * (z - z2));
+    return 1.0 - (z2 * z3 - b.x * (z2 + z3) + b.y) / ((z - z2) * (z - z3));
+}
+
+float moments_visibility(vec4 m, int kind, float z, float bleeding) {
+    float v;
+    if (kind == FILTER_EVSM) {
+        float w = 2.0 * z - 1.0;
+        float pos = exp(float(EVSM_POSITIVE) * w);
+        float neg = -exp(-float(EVSM_NEGATIVE) * w);
+        float dp = float(EVSM_POSITIVE) * pos;
+        float dn = float(EVSM_NEGATIVE) * neg;
+        v = min(chebyshev(m.xy, pos, 1e-8 * dp * dp), chebyshev(m.zw, neg, 1e-8 * dn * dn));
+    } else if (kind == FILTER_MSM) {
+        v = 1.0 - clamp(msm_intensity(m, z), 0.0, 1.0);
+    } else {
+        v = chebyshev(m.xy, z, 1e-7);
+    }
+    return reduce_bleeding(v, bleeding);
+}
+
+// E[z] and E[z^2] of the region (the blocker estimate): EVSM keeps no plain
+// moments, so its negative warp's mean stands in (a soft minimum of the depths)
+vec2 plain_moments(vec4 m, int kind) {
+    if (kind == FILTER_EVSM) {
+        float z = 0.5 - 0.5 * log(max(-m.z, 1e-30)) / float(EVSM_NEGATIVE);
+        return vec2(z, z * z);
+    }
+    return m.xy;
+}
+
+float shadow_moments(sampler2D mom, int k, int kind, ShadowCoord sc) {
+    vec4 mp = u_shadow_moment[k];
+    vec2 texel = 1.0 / vec2(textureSize(mom, 0));
+    bool persp = u_shadow_light[k].w > 0.5;
+    float size = u_shadow_size[k].y;
+    float zr = linear_depth(k, sc.z);
+    float z = moment_depth(k, zr) - 2e-4;   // a little bias: moments are smooth
+    float top = mp.z;
+    float lod = 0.0;
+    if (size > 0.0) {
+        // the blockers' depth: moments over the light's footprint on the near
+        // plane (the widest region a blocker can be in) dilute a small blocker
+        // near P to nothing, so three region sizes are read (the footprint, 1/8
+        // and 1/64 of it) and the one that sees the most blocked light is used
+        float near = u_shadow_size[k].z;
+        float search = persp ? size * (zr - near) / (zr * near) : size * (zr - near);
+        float search_texels = search * sc.tile.z / texel.x;
+        // a bilinear read at level L spans 2^(L+1) texels: a disc of diameter 2r
+        // wants L = log2(r)
+        float ls = clamp(log2(max(search_texels, 1.0)), 0.0, top);
+        float lit = 1.0;
+        float zb = z;
+        vec2 mr = u_shadow_moment_range[k];
+        for (int j = 0; j < 3; ++j) {
+            float lj = max(ls - 3.0 * float(j), 0.0);
+            vec2 ms = plain_moments(
+                textureLod(mom, clamp_tile(sc.uv, sc.tile, texel * exp2(lj)), lj), kind);
+            float lj_lit = chebyshev(ms, z, 1e-7);
+            float zbj = clamp((ms.x - lj_lit * z) / max(1.0 - lj_lit, 1e-6), 0.0, z);
+            // blockers at zbj reach P only from within the light's cone at that
+            // depth: a region much wider than the cone sees blockers that are not P's
+            float zl = mr.x + zbj * (mr.y - mr.x);
+            float cone = (persp ? size * (zr - zl) / (zr * zl) : size * (zr - zl)) * sc.tile.z;
+            bool fits = exp2(lj) <= max(2.0 * cone / texel.x, 2.0);
+            if (fits && lj_lit < lit) {
+                lit = lj_lit;
+                zb = zbj;
+            }
+        }
+        if (lit < 0.98) {
+            float zbl = mr.x + zb * (mr.y - mr.x);
+            float w = persp ? size * (zr - zbl) / (zbl * zr) : size * (zr - zbl);
+            lod = clamp(log2(max(w * sc.tile.z / texel.x, 1.0)), 0.0, top);
+        }
+    }
+    vec4 m = textureLod(mom, clamp_tile(sc.uv, sc.tile, texel * exp2(lod)), lod);
+    return moments_visibility(m, kind, z, mp.x);
+}

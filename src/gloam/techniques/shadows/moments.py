@@ -1,0 +1,103 @@
+"""Filterable shadow maps (``filter = "vsm" | "evsm" | "msm"``): the moment map of
+a shadow buffer, made once per buffer render.
+
+From the depth buffer (:mod:`.maps`): the moments of the normalized linear depth
+per texel (``shadows/moments.frag``; at most :data:`MAX_MOMENT_SIZE` texels per
+tile (a point light's: :data:`MAX_POINT_MOMENT_SIZE`), a power of two, so that the mip levels of a point light's six tiles never
+mix), a separable Gaussian blur of ``shadow.blur`` texels kept inside each tile
+(``shadows/moments_blur.frag``), then mipmaps. A frame only reads it
+(``shadows/moments.glsl``): a camera-only animation pays nothing for it.
+RGBA32F: EVSM's exponents and MSM's fourth moment need the precision.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ...constants import ShadowFilter
+from ...core.frame import set_uniform
+from ...core.state import PassState
+
+#: moment texels per tile side at most: 2048 (64 MB RGBA32F), 1024 for a point
+#: light's six tiles (96 MB)
+MAX_MOMENT_SIZE = 2048
+MAX_POINT_MOMENT_SIZE = 1024
+#: light-bleeding reduction when the scene gives none (Lauritzen's usual amounts)
+DEFAULT_BLEEDING = {"vsm": 0.3, "evsm": 0.05, "msm": 0.05}
+
+
+@dataclass
+class MomentMap:
+    texture: object
+    scratch: object
+    fbo: object
+    scratch_fbo: object
+    tile: int  # moment texels per tile side
+    top: float  # the coarsest mip level
+    bleeding: float
+    ms: float = 0.0  # the prefilter's GPU time (with a finish), for the benchmark
+
+    def release(self) -> None:
+        for r in (self.fbo, self.scratch_fbo, self.texture, self.scratch):
+            r.release()
+
+
+def tile_size(size: int, tiles: int = 1) -> int:
+    """Moment texels per tile: the largest power of two <= min(size, the maximum)."""
+    limit = MAX_MOMENT_SIZE if tiles == 1 else MAX_POINT_MOMENT_SIZE
+    return 1 << int(math.floor(math.log2(max(1, min(size, limit)))))
+
+
+def build(renderer, depth_texture, frustum, shadow) -> MomentMap:
+    """The moment map of a rendered shadow buffer (see the module docstring)."""
+    import time
+
+    ctx = renderer.ctx
+    t0 = time.perf_counter()
+    size = shadow.size
+    tiles = (3, 2) if len(frustum.views) == 6 else (1, 1)
+    m = tile_size(size, tiles[0] * tiles[1])
+    dims = (tiles[0] * m, tiles[1] * m)
+    tex = ctx.texture(dims, 4, dtype="f4")
+    scratch = ctx.texture(dims, 4, dtype="f4")
+    for t in (tex, scratch):
+        t.repeat_x = t.repeat_y = False
+    fbo, sfbo = ctx.framebuffer([tex]), ctx.framebuffer([scratch])
+    kind = int(ShadowFilter[shadow.filter.upper()])
+    units = renderer.units
+    # 1. moments of each texel's depths
+    prog = renderer.programs.get(
+        "core/fullscreen.vert", "shadows/moments.frag", {"MOMENT_KIND": kind}
+    )
+    state = PassState((0, 0, *dims), depth_test=False)
+    fbo.use()
+    state.apply(ctx)
+    depth_texture.compare_func = ""
+    set_uniform(prog, "u_depth", units.bind(depth_texture, "moments_source"))
+    set_uniform(prog, "u_tiles", tuple(map(float, tiles)))
+    set_uniform(prog, "u_ratio", float(size) / m)
+    set_uniform(prog, "u_range", (float(frustum.near), float(frustum.far),
+                                  1.0 if frustum.perspective else 0.0))  # fmt: skip
+    set_uniform(prog, "u_moment_range", tuple(map(float, frustum.caster_range)))
+    renderer.fullscreen(prog)
+    # 2. the Gaussian prefilter, both directions, inside each tile
+    sigma = max(float(shadow.blur) * m / size, 0.0) / 2.0
+    if sigma > 0.05:
+        blur = renderer.programs.get("core/fullscreen.vert", "shadows/moments_blur.frag")
+        set_uniform(blur, "u_sigma", sigma)
+        set_uniform(blur, "u_tiles", tuple(map(float, tiles)))
+        for src, dst, direction in ((tex, sfbo, (1.0, 0.0)), (scratch, fbo, (0.0, 1.0))):
+            dst.use()
+            state.apply(ctx)
+            set_uniform(blur, "u_source", units.bind(src, "moments_source"))
+            set_uniform(blur, "u_direction", direction)
+            renderer.fullscreen(blur)
+    # 3. mipmaps: the box-filtered levels the soft lookups read
+    tex.build_mipmaps()
+    tex.filter = (ctx.LINEAR_MIPMAP_LINEAR, ctx.LINEAR)
+    bleeding = shadow.bleeding if shadow.bleeding is not None else DEFAULT_BLEEDING[shadow.filter]
+    ctx.finish()
+    renderer.stats["moment_prefilters"] += 1
+    return MomentMap(tex, scratch, fbo, sfbo, m, float(math.log2(m)), float(bleeding),
+                     (time.perf_counter() - t0) * 1000)  # fmt: skip

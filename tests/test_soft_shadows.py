@@ -1,0 +1,142 @@
+"""Soft shadows against the ray-traced reference on a seeded family of scenes
+(gloam.techniques.shadows.family; the full family and the targets are in
+benchmarks/soft_shadows.py, this is its first six scenes at a small size), and
+the moment filters' own behaviour."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import gloam
+from gloam.techniques.shadows.family import box5, erode, evaluate, soft_family, soft_metrics
+
+FILTERS = ("pcss", "vsm", "evsm", "msm")
+
+
+@pytest.fixture(scope="module")
+def family_results(renderer):
+    """{filter: [metrics per scene]} over the first six scenes (two of each light)."""
+    out = {f: [] for f in FILTERS}
+    for fam in soft_family(6, seed=0, width=192, height=144):
+        ref = mask = None
+        for f in FILTERS:
+            m, _v, ref, mask = evaluate(renderer, fam, f, ref, mask)
+            out[f].append(m)
+    return out
+
+
+def test_the_family_has_penumbrae_to_judge(family_results):
+    assert all(m["penumbra_pixels"] >= 40 for m in family_results["pcss"])
+
+
+def test_pcss_finds_its_blockers(family_results):
+    """The defect this replaced: blocker searches that miss (no shadow where the
+    reference has an umbra, stippled rims). Measured here, worst of six scenes:
+    bleed 0.00, pen_mae 0.13 (the thin pole under a spot), area 0.57-0.97."""
+    rows = family_results["pcss"]
+    assert max(m["bleed"] for m in rows) <= 0.01
+    assert max(m["pen_mae"] for m in rows) <= 0.15
+    assert min(m["area"] for m in rows) >= 0.5 and max(m["area"] for m in rows) <= 1.33
+
+
+def test_msm_is_right_and_smooth(family_results):
+    """Worst of six scenes, measured: pen_mae 0.07, area 0.77-1.49, grain <= 0.06
+    (0.02 where penumbrae span several pixels), bleed 0.10 (the pole's foot)."""
+    rows = family_results["msm"]
+    assert max(m["pen_mae"] for m in rows) <= 0.10
+    assert 0.6 <= min(m["area"] for m in rows) and max(m["area"] for m in rows) <= 1.6
+    assert max(m["bleed"] for m in rows) <= 0.12
+    # smoother than PCSS on every scene with a wide penumbra
+    for pc, ms in zip(family_results["pcss"], rows, strict=True):
+        if pc["penumbra_pixels"] > 1000:
+            assert ms["grain"] < pc["grain"]
+
+
+def test_every_moment_filter_shadows_and_follows_the_penumbra(family_results):
+    for f in ("vsm", "evsm"):
+        rows = family_results[f]
+        assert max(m["pen_mae"] for m in rows) <= 0.2, f
+        assert max(m["bleed"] for m in rows) <= 0.15, f
+
+
+# --- the metrics themselves -------------------------------------------------------------
+
+
+def test_soft_metrics_on_constructed_images():
+    x = np.linspace(-1, 1, 64)
+    ref = np.clip(0.5 + x[None, :] * 2.0, 0, 1).repeat(32, 0)  # a ramp penumbra
+    mask = np.ones_like(ref, bool)
+    same = soft_metrics(ref, ref, mask)
+    assert same["pen_mae"] == 0 and same["area"] == 1 and same["grain"] == 0 and same["bleed"] == 0
+    noisy = np.clip(ref + np.random.default_rng(0).normal(0, 0.05, ref.shape), 0, 1)
+    assert soft_metrics(noisy, ref, mask)["grain"] > 0.02  # noise is grain
+    wide = np.clip(0.5 + x[None, :] * 1.0, 0, 1).repeat(32, 0)
+    assert soft_metrics(wide, ref, mask)["area"] > 1.8  # twice the penumbra
+    lit = np.ones_like(ref)
+    assert soft_metrics(lit, ref, mask)["bleed"] == 1.0  # the umbra lit
+    assert erode(np.pad(np.ones((5, 5), bool), 2), 2).sum() == 1
+    assert np.allclose(box5(np.ones((7, 7))), 1.0)
+
+
+# --- the moment filters ------------------------------------------------------------------
+
+
+def _pole_scene(filt: str, radius: float = 0.4) -> gloam.Scene:
+    return gloam.scene_from_dict({
+        "render": {"width": 160, "height": 120, "samples": 1},
+        "camera": {"position": [0, 6, 0.01], "target": [0, 0, 0], "fov": 50},
+        "lights": [{"type": "point", "position": [-2.5, 2.6, 0], "radius": radius,
+                    "shadow": {"filter": filt}}],
+        "objects": [{"name": "ground", "mesh": "plane", "size": 20},
+                    {"mesh": "cylinder", "radius": 0.05, "height": 2.0, "position": [0, 1, 0]}],
+    }, source="<pole>")  # fmt: skip
+
+
+@pytest.mark.parametrize("filt", ["pcss", "msm", "vsm", "evsm"])
+def test_contact_hardening_along_a_pole(renderer, filt):
+    """Looking down on a pole: its shadow on the ground runs along +x from its
+    foot; the penumbra (visibility between 0.1 and 0.9 across the shadow) is
+    narrow near the foot and wide at the far end."""
+    vis = renderer.render_aovs(_pole_scene(filt), ["visibility"])["visibility0"]
+    h, w = vis.shape
+    cols = [int(w * 0.55), int(w * 0.85)]  # near the foot (image centre), far along
+
+    def width(c: int) -> int:
+        v = vis[:, c]
+        return int(((v > 0.1) & (v < 0.9)).sum())
+
+    near, far = width(cols[0]), width(cols[1])
+    assert vis[:, cols[0]].min() < 0.35  # a shadow near the foot (a thin pole, a big light)
+    assert far >= near + 3, (near, far)
+
+
+def test_moment_prefilter_runs_once_per_buffer_render(renderer):
+    s = _pole_scene("msm")
+    before = renderer.stats["moment_prefilters"]
+    for k in range(3):
+        cam = s.camera.model_copy(update={"position": (0.2 * k, 6, 0.01)})
+        renderer.render(s, cam)  # only the camera moves
+    assert renderer.stats["moment_prefilters"] - before == 1
+    s.lights[0].position = (-2.4, 2.6, 0)  # the light moves: once more
+    renderer.render(s)
+    assert renderer.stats["moment_prefilters"] - before == 2
+
+
+def test_moment_filters_in_every_light_type(renderer):
+    for light in ({"type": "directional", "direction": [0.5, -1, 0.2], "angle": 3},
+                  {"type": "spot", "position": [-2, 3, 0], "target": [0, 0, 0], "radius": 0.3,
+                   "outer": 50, "inner": 40}):  # fmt: skip
+        for filt in ("vsm", "evsm", "msm"):
+            s = _pole_scene(filt)
+            s.lights[0] = gloam.scene_from_dict({"lights": [{**light, "shadow": {
+                "filter": filt}}]}).lights[0]  # fmt: skip
+            vis = renderer.render_aovs(s, ["visibility"])["visibility0"]
+            assert vis.min() < 0.3 and vis.max() > 0.95, (light["type"], filt)
+
+
+def test_bad_moment_settings_are_errors():
+    with pytest.raises(gloam.SceneError, match="bleeding"):
+        gloam.scene_from_dict({"lights": [{"type": "point", "shadow": {"bleeding": 1.5}}]})
+    with pytest.raises(gloam.SceneError, match="blur"):
+        gloam.scene_from_dict({"lights": [{"type": "point", "shadow": {"blur": -1}}]})
