@@ -5,8 +5,9 @@ From the depth buffer (:mod:`.maps`): the moments of the normalized linear depth
 per texel (``shadows/moments.frag``; at most :data:`MAX_MOMENT_SIZE` texels per
 tile, :data:`MAX_POINT_MOMENT_SIZE` for a point light's six, a power of two so
 that the mip levels of the tiles never mix), a separable Gaussian blur of
-``shadow.blur`` texels kept inside each tile (``shadows/moments_blur.frag``), then mipmaps. A frame only reads it
-(``shadows/moments.glsl``): a camera-only animation pays nothing for it.
+``shadow.blur`` texels kept inside each tile (``shadows/moments_blur.frag``),
+then mipmaps. A frame only reads it (``shadows/moments.glsl``): a camera-only
+animation pays nothing for it.
 RGBA32F: EVSM's exponents and MSM's fourth moment need the precision.
 """
 
