@@ -102,7 +102,8 @@ float shadow_moments(sampler2D mom, int k, int kind, ShadowCoord sc) {
         // the blockers' depth: moments over the light's footprint on the near
         // plane (the widest region a blocker can be in) dilute a small blocker
         // near P to nothing, so three region sizes are read (the footprint, 1/8
-        // and 1/64 of it) and the one that sees the most blocked light is used
+        // and 1/64 of it) and the finest that sees blockers is used (a wider one
+        // mixes in the blockers of neighbouring shadows)
         float near = u_shadow_size[k].z;
         float search = persp ? size * (zr - near) / (zr * near) : size * (zr - near);
         float search_texels = search * sc.tile.z / texel.x;
@@ -112,7 +113,7 @@ float shadow_moments(sampler2D mom, int k, int kind, ShadowCoord sc) {
         float lit = 1.0;
         float zb = z;
         vec2 mr = u_shadow_moment_range[k];
-        for (int j = 0; j < 3; ++j) {
+        for (int j = 2; j >= 0; --j) {   // the finest region that sees blockers
             float lj = max(ls - 3.0 * float(j), 0.0);
             vec2 ms = plain_moments(
                 textureLod(mom, clamp_tile(sc.uv, sc.tile, texel * exp2(lj)), lj), kind);
@@ -123,7 +124,7 @@ float shadow_moments(sampler2D mom, int k, int kind, ShadowCoord sc) {
             float zl = mr.x + zbj * (mr.y - mr.x);
             float cone = (persp ? size * (zr - zl) / (zr * zl) : size * (zr - zl)) * sc.tile.z;
             bool fits = exp2(lj) <= max(2.0 * cone / texel.x, 2.0);
-            if (fits && lj_lit < lit) {
+            if (fits && lj_lit < 0.98 && lit >= 0.98) {
                 lit = lj_lit;
                 zb = zbj;
             }
