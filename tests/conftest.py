@@ -18,10 +18,19 @@ ASSETS = REPO / "examples" / "assets"
 
 
 @pytest.fixture(scope="session")
-def renderer():
+def _session_renderer():
     with gloam.Renderer() as r:
         yield r
         assert r.ctx.error == "GL_NO_ERROR"
+
+
+@pytest.fixture
+def renderer(_session_renderer):
+    """The session's renderer, made current: tests that render through the CLI
+    create and close renderers of their own, and tests that call GL directly
+    (``renderer.ctx``) must not depend on which context was current last."""
+    _session_renderer._activate()
+    return _session_renderer
 
 
 @pytest.fixture(scope="session")

@@ -15,8 +15,9 @@ FILTERS = ("pcss", "vsm", "evsm", "msm")
 
 
 @pytest.fixture(scope="module")
-def family_results(renderer):
+def family_results(_session_renderer):
     """{filter: [metrics per scene]} over the first six scenes (two of each light)."""
+    renderer = _session_renderer
     out = {f: [] for f in FILTERS}
     for fam in soft_family(6, seed=0, width=192, height=144):
         ref = mask = None

@@ -34,14 +34,16 @@ from .scene_file import load_scene, save_scene, scene_from_dict
 __version__ = "0.1.0"
 
 
-def render(scene, camera=None, *, width=None, height=None, samples=None, backend=None):
+def render(scene, camera=None, *, width=None, height=None, samples=None, backend=None,
+           device=None, require_gpu=None):  # fmt: skip
     """Render a scene (a :class:`Scene` or a path to a scene file) once.
 
     Returns an (H, W, 3) uint8 sRGB array, row 0 at the top. For many frames,
-    keep a :class:`Renderer` instead (it keeps its context and resources)."""
+    keep a :class:`Renderer` instead (it keeps its context and resources).
+    ``device``, ``require_gpu``: as for :class:`Renderer`."""
     if not isinstance(scene, Scene):
         scene = load_scene(scene)
-    with Renderer(backend) as r:
+    with Renderer(backend, device=device, require_gpu=require_gpu) as r:
         return r.render(scene, camera, width=width, height=height, samples=samples)
 
 

@@ -4,7 +4,9 @@ a GPU, the vendor driver on machines with one)."""
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass, field
 
+from .devices import is_software
 from .errors import GLUnavailableError
 
 REQUIRED_GL = 330
@@ -33,41 +35,111 @@ def _separate_shader_cache() -> None:
     os.environ["MESA_SHADER_CACHE_DIR"] = os.path.join(base, f"mesa_shader_cache_lpvw{safe}")
 
 
-def create_context(backend: str | None = None):
-    """A standalone moderngl context, OpenGL 3.3 core or newer."""
+@dataclass
+class Selection:
+    """Which EGL device a context went to, and why (``gloam info`` prints it)."""
+
+    index: int | None  # None: the default display (no device enumeration)
+    why: str
+    devices: list = field(default_factory=list)  # gloam.devices.Device, unprobed
+
+    def describe(self) -> str:
+        where = "the default display" if self.index is None else f"device {self.index}"
+        return f"{where} ({self.why})"
+
+
+def create_context(backend: str | None = None, device: int | None = None,
+                   require_gpu: bool | None = None):  # fmt: skip
+    """A standalone moderngl context, OpenGL 3.3 core or newer (see
+    :func:`open_context`)."""
+    return open_context(backend, device, require_gpu)[0]
+
+
+def open_context(backend: str | None = None, device: int | None = None,
+                 require_gpu: bool | None = None):  # fmt: skip
+    """(context, :class:`Selection`). ``device``: an EGL device index (default:
+    ``GLOAM_DEVICE``, else the rules of :mod:`gloam.devices`); ``require_gpu``
+    (default ``GLOAM_REQUIRE_GPU``): a software renderer is an error."""
     try:
         import moderngl
     except ImportError as exc:  # pragma: no cover - a broken install
         raise GLUnavailableError(
             f"moderngl is not importable ({exc}): pip install moderngl"
         ) from None
+    from . import devices as dv
+
     backend = backend or default_backend()
+    if require_gpu is None:
+        require_gpu = dv.require_gpu()
     _separate_shader_cache()
     kwargs = {"standalone": True, "require": REQUIRED_GL}
-    if backend != "x11":
+    if backend == "x11":
+        if device is not None or os.environ.get("GLOAM_DEVICE", "").strip():
+            raise GLUnavailableError(
+                "device selection needs the egl backend (GLOAM_BACKEND=x11 uses the X display)"
+            )
+        candidates, selection = [None], Selection(None, "the X display")
+    else:
         kwargs["backend"] = backend
-    try:
-        ctx = moderngl.create_context(**kwargs)
-    except Exception as exc:
-        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        found = dv.enumerate_devices(probe=False) if backend == "egl" else []
+        index, why = dv.choose(found, device)
+        explicit = device is not None or why.startswith("GLOAM_DEVICE")
+        candidates = [index] if explicit or index is None else [index, *dv.fallbacks(found, index)]
+        selection = Selection(index, why, found)
+    failures = []
+    for i, index in enumerate(candidates):
+        args = dict(kwargs) if index is None else {**kwargs, "device_index": index}
+        try:
+            ctx = moderngl.create_context(**args)
+        except Exception as exc:
+            failures.append((index, _first_line(exc)))
+            continue
+        if i > 0:
+            from .errors import warn
+
+            bad = "; ".join(f"device {j}: {why}" for j, why in failures)
+            selection = Selection(index, f"{bad}; so device {index}", selection.devices)
+            warn(f"no OpenGL 3.3 context on the chosen device ({bad}): using device {index}")
+        break
+    else:
+        index, reason = failures[0]
+        if index is None:
+            raise GLUnavailableError(
+                f"no usable OpenGL {REQUIRED_GL // 100}.{REQUIRED_GL % 100 // 10} context "
+                f"through {backend} ({reason}): {INSTALL_HINT}"
+            )
         raise GLUnavailableError(
-            f"no usable OpenGL {REQUIRED_GL // 100}.{REQUIRED_GL % 100 // 10} context through "
-            f"{backend} ({reason}): {INSTALL_HINT}"
-        ) from None
-    return ctx
+            f"device {index}: no OpenGL 3.3 core context ({reason}); {dv.names(selection.devices)}"
+        )
+    renderer = str(ctx.info.get("GL_RENDERER", "?"))
+    if require_gpu and dv.is_software(renderer):
+        ctx.release()
+        where = "the default display" if selection.index is None else f"device {selection.index}"
+        raise GLUnavailableError(
+            f"a GPU is required (--require-gpu, GLOAM_REQUIRE_GPU=1) but {where} is "
+            f"{renderer}, a software renderer ({selection.why}); {dv.names(selection.devices)}"
+        )
+    return ctx, selection
 
 
-def gl_info(ctx, backend: str | None = None) -> dict[str, object]:
+def _first_line(exc: Exception) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+def gl_info(ctx, backend: str | None = None, selection: Selection | None = None
+            ) -> dict[str, object]:  # fmt: skip
     """The facts ``gloam info`` prints."""
     info = ctx.info
     renderer = str(info.get("GL_RENDERER", "?"))
     return {
         "backend": f"{backend or default_backend()} (headless)",
+        "device": selection.describe() if selection is not None else "?",
         "renderer": renderer,
         "vendor": str(info.get("GL_VENDOR", "?")),
         "gl_version": str(info.get("GL_VERSION", "?")),
         "glsl_version": _glsl_version(ctx),
-        "software": any(k in renderer.lower() for k in ("llvmpipe", "softpipe", "swrast")),
+        "software": is_software(renderer),
         "max_texture_size": int(info.get("GL_MAX_TEXTURE_SIZE", 0)),
         "max_cube_map_size": int(info.get("GL_MAX_CUBE_MAP_TEXTURE_SIZE", 0)),
         "max_samples": int(ctx.max_samples),

@@ -24,7 +24,7 @@ import numpy as np
 from pydantic import ValidationError
 
 from .colors import srgb_to_linear
-from .context import create_context, gl_info
+from .context import gl_info, open_context
 from .core.frame import Frame, set_uniform
 from .core.state import PassState
 from .core.table import DrawTable, GpuMesh
@@ -118,11 +118,18 @@ class Renderer:
 
     ``features``: extra :class:`gloam.core.feature.Feature` classes (or
     instances' factories, called with the renderer) to run besides the default
-    techniques of :mod:`gloam.features`."""
+    techniques of :mod:`gloam.features`.
 
-    def __init__(self, backend: str | None = None, features=()) -> None:
+    ``device``: the EGL device to render on (an index of ``gloam info --devices``;
+    default ``GLOAM_DEVICE``, else a GPU that ``CUDA_VISIBLE_DEVICES`` allows,
+    else the first hardware device, else the software one: see
+    :mod:`gloam.devices`). ``require_gpu`` (default ``GLOAM_REQUIRE_GPU``): raise
+    :class:`GLUnavailableError` rather than render in software."""
+
+    def __init__(self, backend: str | None = None, features=(), *, device: int | None = None,
+                 require_gpu: bool | None = None) -> None:  # fmt: skip
         self.backend = backend
-        self.ctx = create_context(backend)
+        self.ctx, self.selection = open_context(backend, device, require_gpu)
         self.programs = ProgramCache(self.ctx)
         #: counters a test or a benchmark can read (frames, draws, shadow_passes ...)
         self.stats: Counter = Counter()
@@ -175,7 +182,17 @@ class Renderer:
         """Release every GL resource and the context. Safe to call twice."""
         if self._closed:
             return
+        # enter/exit as a pair: closing a renderer that is not current must not
+        # leave its (destroyed) context current under another live renderer
         self.ctx.__enter__()
+        try:
+            self._release_resources()
+        finally:
+            self.ctx.__exit__(None, None, None)
+        self.ctx.release()
+        self._closed = True
+
+    def _release_resources(self) -> None:
         for f in self.features:
             f.release()
         self.table.release()
@@ -194,8 +211,6 @@ class Renderer:
                 res.release()
         self._float_targets.clear()
         self.programs.release()
-        self.ctx.release()
-        self._closed = True
 
     def __enter__(self) -> Renderer:
         return self
@@ -204,7 +219,7 @@ class Renderer:
         self.close()
 
     def info(self) -> dict[str, object]:
-        return gl_info(self.ctx, self.backend)
+        return gl_info(self.ctx, self.backend, self.selection)
 
     # --- resources --------------------------------------------------------------
 

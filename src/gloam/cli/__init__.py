@@ -8,7 +8,7 @@ import sys
 
 from ..errors import GloamError, ShaderCompileError
 from . import animate, compare, envmap, info, normalmap, render, view
-from .common import EXIT_USAGE, Parser
+from .common import EXIT_USAGE, Parser, device_environment
 from .render import demo_scene
 
 COMMANDS = (render, view, animate, compare, normalmap, envmap, info)
@@ -67,7 +67,8 @@ def main(argv: list[str] | None = None) -> int:
         _default_showwarning = warnings.showwarning
     warnings.showwarning = _show_warning
     try:
-        rc = args.handler(args)
+        with device_environment(args):
+            rc = args.handler(args)
         sys.stdout.flush()  # inside the try: a closed pipe is reported here
         return rc
     except BrokenPipeError:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..errors import GloamError
-from .common import frame_options, positive, quiet
+from .common import device_options, frame_options, positive, quiet
 
 
 def add_parsers(sub) -> None:
@@ -25,6 +25,7 @@ def add_parsers(sub) -> None:
     )
     frame_options(a)
     quiet(a, "no progress bar")
+    device_options(a)
     a.set_defaults(handler=run)
 
 

@@ -58,6 +58,62 @@ def quiet(p: argparse.ArgumentParser, help: str = "print nothing on success") ->
     p.add_argument("-q", "--quiet", action="store_true", help=help)
 
 
+def device_index(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected an EGL device index (see gloam info --devices), got {text!r}"
+        ) from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a device index >= 0, got {value}")
+    return value
+
+
+def device_options(p: argparse.ArgumentParser) -> None:
+    """``--device`` and ``--require-gpu``: every command that renders takes them."""
+    p.add_argument(
+        "--device",
+        type=device_index,
+        metavar="N",
+        help="render on EGL device N (gloam info --devices lists them; default: GLOAM_DEVICE, "
+        "else the GPU CUDA_VISIBLE_DEVICES allows, else the first GPU, else software)",
+    )
+    p.add_argument(
+        "--require-gpu",
+        action="store_true",
+        help="fail rather than render on a software renderer (as GLOAM_REQUIRE_GPU=1)",
+    )
+
+
+class device_environment:
+    """While a command runs: its ``--device``/``--require-gpu`` as the
+    ``GLOAM_DEVICE``/``GLOAM_REQUIRE_GPU`` every Renderer it makes reads."""
+
+    def __init__(self, args) -> None:
+        self.values = {}
+        if getattr(args, "device", None) is not None:
+            self.values["GLOAM_DEVICE"] = str(args.device)
+        if getattr(args, "require_gpu", False):
+            self.values["GLOAM_REQUIRE_GPU"] = "1"
+
+    def __enter__(self):
+        import os
+
+        self.saved = {k: os.environ.get(k) for k in self.values}
+        os.environ.update(self.values)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        import os
+
+        for k, v in self.saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
 def frame_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--width", type=positive, help="image width (default: the scene's)")
     p.add_argument("--height", type=positive, help="image height (default: the scene's)")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .common import name_list, positive, quiet
+from .common import device_options, name_list, positive, quiet
 
 
 def _techniques() -> tuple[str, ...]:
@@ -42,6 +42,7 @@ def add_parsers(sub) -> None:
     c.add_argument("--height", type=positive, help="image height (default: the scene's)")
     c.add_argument("--json", action="store_true", help="print the table as JSON")
     quiet(c, "no progress lines")
+    device_options(c)
     c.set_defaults(handler=run)
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import time
 
-from .common import point, positive, quiet
+from .common import device_options, point, positive, quiet
 
 TARGETS = ("cube", "cross", "hcross", "vcross", "equirect", "sphere")
 
@@ -36,6 +36,7 @@ def add_parsers(sub) -> None:
         help="cube-face size of the output (default: keeps the input's resolution)",
     )
     quiet(cv)
+    device_options(cv)
     cv.set_defaults(handler=run)
     cap = env_sub.add_parser("capture", help="capture a scene's environment at a point")
     cap.add_argument("scene", help="scene file (TOML)")
@@ -44,6 +45,7 @@ def add_parsers(sub) -> None:
     cap.add_argument("--to", choices=TARGETS, default="cross")
     cap.add_argument("--size", type=positive, default=256, help="cube-face size (default 256)")
     quiet(cap)
+    device_options(cap)
     cap.set_defaults(handler=run)
 
 

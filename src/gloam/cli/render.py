@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 
-from .common import frame_options, name_list, quiet
+from .common import device_options, frame_options, name_list, quiet
 
 
 def _aov_names() -> tuple[str, ...]:
@@ -27,11 +27,13 @@ def add_parsers(sub) -> None:
         "(OUT.NAME.npy float data and OUT.NAME.png preview)",
     )
     quiet(r)
+    device_options(r)
     r.set_defaults(handler=run_render)
     d = sub.add_parser("demo", help="render the built-in demo scene")
     d.add_argument("-o", "--output", default="gloam-demo.png", help="output image")
     frame_options(d)
     quiet(d)
+    device_options(d)
     d.set_defaults(handler=run_demo)
 
 

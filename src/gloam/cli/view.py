@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from .common import positive, quiet
+from .common import device_options, positive, quiet
 
 
 def add_parsers(sub) -> None:
@@ -27,6 +27,7 @@ def add_parsers(sub) -> None:
     )
     v.add_argument("--frames", type=positive, help="quit after this many frames")
     quiet(v, "no messages on reload and screenshots")
+    device_options(v)
     v.set_defaults(handler=run)
 
 

@@ -1,0 +1,7 @@
+"""``python -m gloam``: the command line (as the ``gloam`` script)."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())
