@@ -152,8 +152,10 @@ def test_docs_complete_example_parses_and_renders(renderer, assets):
     assert img.std() > 5
 
 
-def test_readme_python_api_example_runs():
+def test_readme_python_api_example_runs(tmp_path, monkeypatch):
     import re
+
+    monkeypatch.chdir(tmp_path)  # the example writes balls.png and balls.toml
 
     text = (REPO / "README.md").read_text()
     code = re.search(r"## Python API\s+```python\n(.*?)```", text, re.S).group(1)
