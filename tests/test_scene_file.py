@@ -159,9 +159,7 @@ def test_readme_python_api_example_runs(tmp_path, monkeypatch):
 
     text = (REPO / "README.md").read_text()
     code = re.search(r"## Python API\s+```python\n(.*?)```", text, re.S).group(1)
-    code = code.replace(
-        '"examples/reference.toml"', repr(str(REPO / "examples" / "reference.toml"))
-    )
+    code = code.replace('"examples/', '"' + str(REPO / "examples") + "/")
     code = code.replace("gloam.render(scene)", "gloam.render(scene, width=64, height=36)")
     code = code.replace("r.render_aovs(scene,", "r.render_aovs(scene, width=64, height=36, names=")
     ns: dict = {}
