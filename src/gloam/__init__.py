@@ -10,6 +10,7 @@ from __future__ import annotations
 from .errors import (
     GloamError,
     GloamWarning,
+    GLStateError,
     GLUnavailableError,
     OutputError,
     SceneError,
@@ -64,6 +65,7 @@ __all__ = [
     "SceneError",
     "SceneObject",
     "ShaderCompileError",
+    "GLStateError",
     "SpotLight",
     "load_scene",
     "render",

@@ -234,15 +234,24 @@ class _VideoSink:
 
         self.path, self.fps = path, fps
         self.gif = path.suffix.lower() == ".gif"
-        fd, self.tmp = tempfile.mkstemp(
-            prefix=f".{path.name[:64]}.", suffix=".tmp", dir=path.parent
-        )
         import os
 
+        from .images import _tmp_prefix, remove_stale_temporaries
+
+        remove_stale_temporaries(path)  # of a run killed before it could clean up
+        remove_stale_temporaries(path.with_name(path.name + "-frames"))
+        fd, self.tmp = tempfile.mkstemp(
+            prefix=f"{_tmp_prefix(path)}{os.getpid()}.", suffix=".tmp", dir=path.parent
+        )
         os.close(fd)
         self.writer = None
         self.frames: list[Path] = []
-        self.folder = tempfile.mkdtemp(prefix=".gloam-gif-", dir=path.parent) if self.gif else None
+        frames_prefix = f"{_tmp_prefix(path.with_name(path.name + '-frames'))}{os.getpid()}."
+        self.folder = (
+            tempfile.mkdtemp(prefix=frames_prefix, suffix=".tmp", dir=path.parent)
+            if self.gif
+            else None
+        )
 
     def __enter__(self) -> _VideoSink:
         return self

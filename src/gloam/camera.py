@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .scene import Camera
-from .transforms import look_at, orthographic, perspective
+from .transforms import look_at, orthographic, perspective, unit
 
 
 def view_matrix(camera: Camera) -> np.ndarray:
@@ -21,4 +21,4 @@ def projection_matrix(camera: Camera, aspect: float) -> np.ndarray:
 
 def forward(camera: Camera) -> np.ndarray:
     d = np.asarray(camera.target, float) - np.asarray(camera.position, float)
-    return d / np.linalg.norm(d)
+    return unit(d)

@@ -26,6 +26,11 @@ class ShaderCompileError(RuntimeError):
     The message carries the failing source lines with context."""
 
 
+class GLStateError(RuntimeError):
+    """The GL recorded an error during a pass (checked with ``GLOAM_DEBUG=1``):
+    a bug in gloam, not user input. The message names the pass."""
+
+
 class GloamWarning(UserWarning):
     """Something in the input is likely a mistake, but gloam can still render it
     (a scene without lights, a camera inside an object). Shown once per message;

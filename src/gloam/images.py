@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -22,15 +23,62 @@ IMAGE_FORMATS = {
 }
 
 
-def read_image_rgba8(path, where: str = "") -> np.ndarray:
-    """An 8-bit RGBA array (row 0 = top) from an image file; GloamError if unreadable.
-    ``where`` ("scene.toml: objects[2].material.texture") starts the message."""
+#: the largest image side gloam reads when no GL limit is given: the
+#: GL_MAX_TEXTURE_SIZE of llvmpipe and of most GPUs (the renderer passes its own)
+MAX_IMAGE_SIDE = 16384
+_PIL_LOCK = threading.Lock()
+
+
+def open_image(path, where: str = "", max_side: int | None = None):
+    """A lazily decoded PIL image whose size has been checked against
+    ``max_side`` (a texture larger than GL_MAX_TEXTURE_SIZE cannot be made: it
+    would render black). Replaces Pillow's decompression-bomb limit, which is
+    not about what the GL can take (a 16384x16384 texture is legal, 268 M
+    pixels, over Pillow's 179 M), by that limit; the header is all that is read
+    before the check. GloamError if unreadable or too large."""
     from PIL import Image, UnidentifiedImageError
+
+    max_side = MAX_IMAGE_SIDE if max_side is None else int(max_side)
+    prefix = f"{where}: " if where else ""
+    with _PIL_LOCK:  # Pillow's limit is a module global
+        saved = Image.MAX_IMAGE_PIXELS
+        Image.MAX_IMAGE_PIXELS = None
+        try:
+            im = Image.open(path)
+        except FileNotFoundError:
+            raise GloamError(f"{prefix}{path}: image file not found") from None
+        except IsADirectoryError:
+            raise GloamError(f"{prefix}{path}: is a folder, not an image file") from None
+        except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
+            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise GloamError(f"{prefix}{path}: not a readable image ({reason})") from None
+        finally:
+            Image.MAX_IMAGE_PIXELS = saved
+    w, h = im.size
+    if w > max_side or h > max_side or w < 1 or h < 1:
+        im.close()
+        raise GloamError(
+            f"{prefix}{path}: the image is {w}x{h}; this GL's textures are at most "
+            f"{max_side} pixels a side (GL_MAX_TEXTURE_SIZE): downscale it"
+        )
+    return im
+
+
+def read_image_rgba8(path, where: str = "", max_side: int | None = None) -> np.ndarray:
+    """An 8-bit RGBA array (row 0 = top) from an image file; GloamError if unreadable
+    or larger than ``max_side`` (default :data:`MAX_IMAGE_SIDE`) on a side.
+    ``where`` ("scene.toml: objects[2].material.texture") starts the message."""
+    return np.asarray(decode(path, "RGBA", where, max_side))
+
+
+def decode(path, mode: str, where: str = "", max_side: int | None = None):
+    """The image converted to ``mode`` ("RGB", "RGBA"), checked by :func:`open_image`."""
+    from PIL import UnidentifiedImageError
 
     prefix = f"{where}: " if where else ""
     try:
-        with Image.open(path) as im:
-            return np.asarray(im.convert("RGBA"))
+        with open_image(path, where, max_side) as im:
+            return im.convert(mode)
     except FileNotFoundError:
         raise GloamError(f"{prefix}{path}: image file not found") from None
     except IsADirectoryError:
@@ -78,10 +126,11 @@ def _atomic_write(path: Path, write) -> None:
     """``write(tmp)`` to a temporary name in the destination folder, then rename:
     readers never see a partial file. An OS error is an :class:`OutputError`."""
     path = Path(path)
+    prefix = _tmp_prefix(path)
+    remove_stale_temporaries(path)
     try:
-        fd, tmp = tempfile.mkstemp(
-            prefix=f".{path.name[:64]}.", suffix=".tmp", dir=path.parent or "."
-        )
+        fd, tmp = tempfile.mkstemp(prefix=f"{prefix}{os.getpid()}.", suffix=".tmp",
+                                   dir=path.parent or ".")  # fmt: skip
     except OSError as exc:
         raise OutputError(f"{path}: cannot write there ({exc.strerror or exc})") from None
     os.close(fd)
@@ -95,6 +144,51 @@ def _atomic_write(path: Path, write) -> None:
     except BaseException:
         _unlink_quietly(tmp)
         raise
+
+
+def _tmp_prefix(path: Path) -> str:
+    return f".{path.name[:64]}."
+
+
+def remove_stale_temporaries(path: Path) -> list[Path]:
+    """Delete the temporaries ``.NAME.PID.xxxx.tmp`` that an earlier write of
+    ``path`` left behind when its process died (``kill -9``, a power cut): those
+    whose PID is not a live process on this machine. A temporary of a live
+    writer is left alone. Returns the files removed."""
+    prefix = _tmp_prefix(Path(path))
+    folder = Path(path).parent if str(Path(path).parent) else Path(".")
+    removed = []
+    try:
+        names = [n for n in os.listdir(folder) if n.startswith(prefix) and n.endswith(".tmp")]
+    except OSError:
+        return removed
+    for name in names:
+        pid_text = name[len(prefix) :].split(".", 1)[0]
+        if pid_text.isdigit() and _alive(int(pid_text)):
+            continue
+        try:
+            if (folder / name).is_dir():  # a GIF's spooled frames
+                import shutil
+
+                shutil.rmtree(folder / name)
+            else:
+                os.unlink(folder / name)
+            removed.append(folder / name)
+        except OSError:
+            pass
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError, OSError):
+        return True  # someone else's live process (or not ours to judge)
+    return True
 
 
 def _unlink_quietly(path: str) -> None:

@@ -298,10 +298,12 @@ def load_mesh_file(path: Path, smooth: bool = True, where: str = "") -> list[Mes
             f"{prefix}{path}: unsupported mesh format {path.suffix or '(none)'!r} "
             f"(expected one of {', '.join(MESH_SUFFIXES)})"
         )
-    if Path(path).is_dir():
-        raise SceneError(f"{prefix}{path} is a folder, not a mesh file")
-    if not Path(path).is_file():
-        raise SceneError(f"{prefix}file not found: {path}")
+    from .scene_file import check_file
+
+    check_file(Path(path), prefix.rstrip(": ") or str(path), "a mesh file")
+    if path.suffix.lower() == ".gltf":  # trimesh would open a FIFO and block forever
+        for f in gltf_external_files(path):
+            check_file(Path(f), f"{prefix}{path}", "a file")
     kind = path.suffix.lower().lstrip(".").upper()
     try:
         loaded = trimesh.load(str(path), process=False, maintain_order=True)
@@ -345,8 +347,10 @@ def parts_from_trimesh(
             )
         if not np.isfinite(np.asarray(m.vertices, dtype=np.float64)).all():
             raise SceneError(f"{where}: not a valid {kind} (a vertex is not a finite number)")
-        if not np.isfinite(t).all() or abs(np.linalg.det(t[:3, :3])) < 1e-30:
-            raise SceneError(f"{where}: not a valid {kind} (a node's transform is singular)")
+        if not np.isfinite(t).all():
+            raise SceneError(f"{where}: not a valid {kind} (a node's transform is not finite)")
+        # a singular node matrix (a scale of 0: hidden or flattened parts) is drawn as
+        # it is; its normals come from the cofactor matrix (_normal_transform)
     parts = [_from_trimesh(m, t, smooth, file_tangents) for m, t in items if len(m.faces)]
     if not parts:
         raise SceneError(f"{where}: the {kind} contains no triangles")
@@ -416,7 +420,7 @@ def _from_trimesh(mesh, transform: np.ndarray, smooth: bool, file_tangents=()) -
         uvs = np.asarray(visual.uv, dtype=np.float32)
     diffuse, texture = _material_of(visual)
     if had_normals:
-        nrm = np.asarray(mesh.vertex_normals, dtype=np.float64) @ np.linalg.inv(transform[:3, :3])
+        nrm = np.asarray(mesh.vertex_normals, dtype=np.float64) @ _normal_transform(transform).T
         nrm /= np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-30)
         part = MeshPart(pos_w.astype(np.float32), nrm.astype(np.float32), idx, uvs)
     else:
@@ -518,6 +522,39 @@ def _material_of(visual) -> tuple[tuple[float, float, float] | None, np.ndarray 
     return rgb, tex
 
 
+def _normal_transform(transform: np.ndarray) -> np.ndarray:
+    """The matrix that carries normals under ``transform`` (its 3x3 part):
+    the cofactor matrix, det(M) inv(M)^T with the sign of det(M), which also
+    exists for a singular node matrix (a scale of 0 flattens a part; its
+    normals turn to the flattened axis instead of failing to invert)."""
+    m = np.asarray(transform, dtype=np.float64)[:3, :3]
+    c0, c1, c2 = m[:, 0], m[:, 1], m[:, 2]
+    cof = np.stack([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)], axis=1)
+    det = float(np.linalg.det(m))
+    return cof * (-1.0 if det < 0 else 1.0)
+
+
+def gltf_external_files(path: Path) -> list[str]:
+    """The files a .gltf's buffers and images name (not data: URIs), resolved."""
+    import json
+    from urllib.parse import unquote
+
+    try:
+        doc = json.loads(Path(path).read_bytes())
+    except (OSError, ValueError, RecursionError):
+        return []  # trimesh reports the broken file
+    if not isinstance(doc, dict):
+        return []
+    out = []
+    for key in ("buffers", "images"):
+        items = doc.get(key, [])
+        for item in items if isinstance(items, list) else []:
+            uri = item.get("uri") if isinstance(item, dict) else None
+            if isinstance(uri, str) and uri and not uri.startswith("data:"):
+                out.append(str(Path(path).parent / unquote(uri)))
+    return out
+
+
 def gltf_tangents(path) -> list[tuple[np.ndarray, np.ndarray]]:
     """(POSITION, TANGENT) float arrays of every primitive of a glTF/glb file that
     has TANGENT (trimesh does not load them); [] when none or unreadable."""
@@ -543,11 +580,16 @@ def gltf_tangents(path) -> list[tuple[np.ndarray, np.ndarray]]:
 
                     buffers.append(base64.b64decode(uri.split(",", 1)[1]))
                 else:
-                    buffers.append((p.parent / uri).read_bytes())
-    except (OSError, ValueError, struct.error):
+                    from urllib.parse import unquote
+
+                    f = p.parent / unquote(uri)
+                    # a FIFO or device would block: regular files only (load_mesh_file
+                    # has refused the file already; this is for direct callers)
+                    buffers.append(f.read_bytes() if f.is_file() else b"")
+    except (OSError, ValueError, struct.error, RecursionError, AttributeError, TypeError):
         return []
 
-    def accessor(i: int) -> np.ndarray | None:
+    def accessor(i) -> np.ndarray | None:
         acc = doc["accessors"][i]
         if acc.get("componentType") != 5126 or "bufferView" not in acc:
             return None
@@ -556,19 +598,27 @@ def gltf_tangents(path) -> list[tuple[np.ndarray, np.ndarray]]:
         if ncomp is None:
             return None
         buf = buffers[view["buffer"]]
-        start = view.get("byteOffset", 0) + acc.get("byteOffset", 0)
-        stride = view.get("byteStride", 4 * ncomp)
-        count = acc["count"]
+        start = int(view.get("byteOffset", 0)) + int(acc.get("byteOffset", 0))
+        stride = int(view.get("byteStride", 4 * ncomp))
+        count = int(acc["count"])
+        if count < 1 or stride < 4 * ncomp or start < 0:
+            return None
+        if start + stride * (count - 1) + 4 * ncomp > len(buf):
+            return None  # the accessor runs past its buffer
         raw = np.frombuffer(buf, np.uint8, count=stride * (count - 1) + 4 * ncomp, offset=start)
         rows = np.lib.stride_tricks.as_strided(raw, (count, 4 * ncomp), (stride, 1))
         return np.ascontiguousarray(rows).view("<f4").reshape(count, ncomp).astype(np.float64)
 
     out = []
-    for mesh in doc.get("meshes", []):
-        for prim in mesh.get("primitives", []):
-            attrs = prim.get("attributes", {})
-            if "TANGENT" in attrs and "POSITION" in attrs:
+    for mesh in doc.get("meshes", []) if isinstance(doc, dict) else []:
+        for prim in mesh.get("primitives", []) if isinstance(mesh, dict) else []:
+            attrs = prim.get("attributes", {}) if isinstance(prim, dict) else {}
+            if not isinstance(attrs, dict) or "TANGENT" not in attrs or "POSITION" not in attrs:
+                continue
+            try:  # a missing accessor, view or buffer: the file's tangents are not used
                 pos, tan = accessor(attrs["POSITION"]), accessor(attrs["TANGENT"])
-                if pos is not None and tan is not None and len(pos) == len(tan):
-                    out.append((pos, tan))
+            except (IndexError, KeyError, TypeError, ValueError, AttributeError):
+                continue
+            if pos is not None and tan is not None and len(pos) == len(tan):
+                out.append((pos, tan))
     return out

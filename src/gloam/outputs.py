@@ -47,11 +47,16 @@ def check_outputs(out: str | Path, aovs=()) -> Path:
 
 
 def write_outputs(out: str | Path, image: np.ndarray, aovs: dict[str, np.ndarray]) -> list[Path]:
-    """Write the image and, for each AOV, a float .npy and a preview .png."""
+    """Write, for each AOV, a float .npy and a preview .png, then the image: the
+    colour image is written last, so a run stopped part-way (``kill -9``) never
+    leaves a colour image beside a partial AOV set, and an image whose AOVs
+    are older than it cannot come from an interrupted run. Returns the paths
+    in the order written (the image last)."""
     out = Path(out)
-    written = [write_image(out, image)]
+    written = []
     for name, data in aovs.items():
         npy, png = aov_paths(out, name)
         written.append(write_npy(npy, data))
         written.append(write_image(png, aov_preview(name, data)))
+    written.append(write_image(out, image))
     return written

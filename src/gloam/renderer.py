@@ -17,6 +17,9 @@ loaded by name (:mod:`gloam.features`); see ``docs/architecture.md``.
 
 from __future__ import annotations
 
+import os
+import threading
+import weakref
 from collections import Counter, OrderedDict
 from dataclasses import dataclass
 
@@ -42,6 +45,32 @@ SHADINGS = ("blinn-phong", "bare")
 FORWARD = "core/forward.frag"
 #: render targets kept (the least recently used size goes first)
 MAX_TARGETS = 8
+#: the most framebuffer memory one frame may ask for (colour, depth and MSAA
+#: buffers; AOV buffers are 4-byte floats): a larger request is refused before
+#: any work with a one-line error. GLOAM_MAX_TARGET_MB overrides it.
+MAX_TARGET_BYTES = 4 << 30
+
+
+def max_target_bytes() -> int:
+    raw = os.environ.get("GLOAM_MAX_TARGET_MB", "").strip()
+    try:
+        return int(float(raw) * (1 << 20)) if raw else MAX_TARGET_BYTES
+    except ValueError:
+        raise GloamError(
+            f"GLOAM_MAX_TARGET_MB: expected a number of megabytes, got {raw!r}"
+        ) from None
+
+
+def _size(n: int) -> str:
+    return f"{n / (1 << 30):.1f} GiB" if n >= 1 << 30 else f"{n / (1 << 20):.2f} MiB"
+
+
+def target_bytes(w: int, h: int, samples: int, aovs: bool = False) -> int:
+    """The framebuffer memory of one frame: sRGBA8 + 32-bit depth per sample and
+    the resolved colour; for AOVs one R32F and three RGBA32F layers and depth."""
+    if aovs:
+        return w * h * (4 + 3 * 16 + 4)
+    return w * h * (8 * samples + (4 if samples > 1 else 0))
 
 
 def _checked_camera(camera: Camera) -> Camera:
@@ -110,6 +139,30 @@ class MeshCache:
         self._variants.clear()
 
 
+_warned_unclosed = [False]
+
+
+def _collect(ctx, thread: int) -> None:
+    """The finalizer of a Renderer dropped without close(): release its context
+    (which frees every texture, buffer and framebuffer made in it)."""
+    import warnings
+
+    if not _warned_unclosed[0]:
+        _warned_unclosed[0] = True
+        warnings.warn(
+            "a gloam.Renderer was not closed: call close() or use 'with Renderer() as r:' "
+            "(its GL context is released now)",
+            ResourceWarning,
+            stacklevel=2,
+        )
+    if threading.get_ident() != thread:
+        return  # a context cannot be released from another thread; it lives on
+    try:
+        ctx.release()
+    except Exception:  # noqa: BLE001 - best effort in a finalizer
+        pass
+
+
 class Renderer:
     """Renders scenes; keeps its GL context and resources across frames.
 
@@ -130,6 +183,13 @@ class Renderer:
                  require_gpu: bool | None = None) -> None:  # fmt: skip
         self.backend = backend
         self.ctx, self.selection = open_context(backend, device, require_gpu)
+        self._thread = threading.get_ident()
+        #: GLOAM_DEBUG=1: glGetError after every pass, a GLStateError naming the pass
+        self.debug = os.environ.get("GLOAM_DEBUG", "").strip().lower() in ("1", "true", "yes")
+        # dropped without close(): the context (and every GL object in it) is
+        # released when the renderer is collected, with a ResourceWarning
+        self._finalizer = weakref.finalize(self, _collect, self.ctx, self._thread)
+        self._finalizer.atexit = False  # never at interpreter exit (EGL may be gone)
         self.programs = ProgramCache(self.ctx)
         #: counters a test or a benchmark can read (frames, draws, shadow_passes ...)
         self.stats: Counter = Counter()
@@ -176,12 +236,30 @@ class Renderer:
         may live in one process, and GL calls go to whichever is current."""
         if self._closed:
             raise GloamError("this Renderer is closed")
+        if threading.get_ident() != self._thread:
+            raise GloamError(
+                "this Renderer was created in another thread: a GL context works in the "
+                "thread that made it; create one Renderer per thread"
+            )
         self.ctx.__enter__()
+
+    def check(self, where: str) -> None:
+        """With GLOAM_DEBUG=1: raise GLStateError if the GL has recorded an error
+        (glGetError) since the last check, naming the pass ``where``."""
+        if self.debug:
+            err = self.ctx.error
+            if err != "GL_NO_ERROR":
+                from .errors import GLStateError
+
+                raise GLStateError(f"{err} after the {where} pass (GLOAM_DEBUG=1)")
 
     def close(self) -> None:
         """Release every GL resource and the context. Safe to call twice."""
         if self._closed:
             return
+        self._finalizer.detach()
+        if threading.get_ident() != self._thread:
+            raise GloamError("close() this Renderer in the thread that created it")
         # enter/exit as a pair: closing a renderer that is not current must not
         # leave its (destroyed) context current under another live renderer
         self.ctx.__enter__()
@@ -236,9 +314,14 @@ class Renderer:
         if image is None:
             from .images import read_image_rgba8
 
-            image = read_image_rgba8(path, where)
+            image = read_image_rgba8(path, where, self.max_texture_size)
         rgba = np.ascontiguousarray(image[::-1])  # GL's t = 0 is the bottom row
         h, w = rgba.shape[:2]
+        if max(w, h) > self.max_texture_size:
+            raise GloamError(
+                f"{where + ': ' if where else ''}a {w}x{h} texture: this GL's textures are at "
+                f"most {self.max_texture_size} pixels a side (GL_MAX_TEXTURE_SIZE)"
+            )
         fmt = {"internal_format": GL_SRGB8_ALPHA8} if srgb else {}
         tex = self.ctx.texture(
             (w, h), rgba.shape[2] if rgba.ndim == 3 else 1, rgba.tobytes(), **fmt
@@ -264,18 +347,32 @@ class Renderer:
             return target
         ctx = self.ctx
         size = (width, height)
-        color = ctx.texture(size, 4, internal_format=GL_SRGB8_ALPHA8)
-        if samples > 1:
-            ms_color = ctx.texture(size, 4, samples=samples, internal_format=GL_SRGB8_ALPHA8)
-            ms_depth = ctx.depth_renderbuffer(size, samples=samples)
-            fbo = ctx.framebuffer([ms_color], ms_depth)
-            resolve = ctx.framebuffer([color])
-            resources = [fbo, resolve, ms_color, ms_depth, color]
-        else:
-            depth = ctx.depth_renderbuffer(size)
-            fbo = resolve = ctx.framebuffer([color], depth)
-            resources = [fbo, depth, color]
-        target = self._targets[key] = _Target(fbo, resolve, resources)
+        made: list = []
+
+        def make(obj):
+            made.append(obj)
+            return obj
+
+        def build() -> _Target:
+            color = make(ctx.texture(size, 4, internal_format=GL_SRGB8_ALPHA8))
+            if samples > 1:
+                ms = make(ctx.texture(size, 4, samples=samples, internal_format=GL_SRGB8_ALPHA8))
+                ms_depth = make(ctx.depth_renderbuffer(size, samples=samples))
+                fbo = make(ctx.framebuffer([ms], ms_depth))
+                resolve = make(ctx.framebuffer([color]))
+                return _Target(fbo, resolve, [fbo, resolve, ms, ms_depth, color])
+            depth = make(ctx.depth_renderbuffer(size))
+            fbo = make(ctx.framebuffer([color], depth))
+            return _Target(fbo, fbo, [fbo, depth, color])
+
+        try:
+            target = self._allocated(build, f"a {width}x{height} framebuffer with {samples} "
+                                     f"sample{'s' * (samples > 1)}")  # fmt: skip
+        except GloamError:
+            for obj in made:
+                obj.release()
+            raise
+        self._targets[key] = target
         while len(self._targets) > MAX_TARGETS:
             self._targets.popitem(last=False)[1].release()
         return target
@@ -286,10 +383,22 @@ class Renderer:
         target = self._float_targets.get(key)
         if target is None:
             ctx = self.ctx
-            texs = [ctx.texture((w, h), 1, dtype="f4")]
-            texs += [ctx.texture((w, h), 4, dtype="f4") for _ in range(layers - 1)]
-            zbuf = ctx.depth_renderbuffer((w, h))
-            target = self._float_targets[key] = [ctx.framebuffer(texs, zbuf), *texs, zbuf]
+            made: list = []
+
+            def build() -> list:
+                made.append(ctx.texture((w, h), 1, dtype="f4"))
+                made.extend(ctx.texture((w, h), 4, dtype="f4") for _ in range(layers - 1))
+                texs = list(made)
+                made.append(ctx.depth_renderbuffer((w, h)))
+                return [ctx.framebuffer(texs, made[-1]), *texs, made[-1]]
+
+            try:
+                target = self._allocated(build, f"{w}x{h} float buffers")
+            except GloamError:
+                for obj in made:
+                    obj.release()
+                raise
+            self._float_targets[key] = target
             while len(self._float_targets) > MAX_TARGETS:
                 for res in self._float_targets.popitem(last=False)[1]:
                     res.release()
@@ -311,7 +420,8 @@ class Renderer:
 
     # --- settings and checks --------------------------------------------------------
 
-    def _settings(self, scene, width, height, samples) -> tuple[int, int, int]:
+    def _settings(self, scene, width, height, samples, aovs: bool = False
+                  ) -> tuple[int, int, int]:  # fmt: skip
         w = int(scene.render.width if width is None else width)
         h = int(scene.render.height if height is None else height)
         s = int(scene.render.samples if samples is None else samples)
@@ -327,7 +437,28 @@ class Renderer:
             raise GloamError(
                 f"{src}: render.samples: {s} {what} (allowed here: {', '.join(map(str, allowed))})"
             )
+        self._check_target_memory(src, w, h, s, aovs)
         return w, h, s
+
+    def _check_target_memory(self, src, w: int, h: int, s: int, aovs: bool) -> None:
+        need, limit = target_bytes(w, h, s, aovs), max_target_bytes()
+        if need > limit:
+            what = "AOV buffers" if aovs else f"framebuffer with {s} sample{'s' * (s > 1)}"
+            raise GloamError(
+                f"{src}: a {w}x{h} {what} needs {_size(need)}, over the "
+                f"{_size(limit)} limit (GLOAM_MAX_TARGET_MB): lower the size"
+                + ("" if aovs or s == 1 else " or the samples")
+            )
+
+    def _allocated(self, make, what: str):
+        """``make()`` (GL buffers), with the GL's refusal as a one-line GloamError."""
+        import moderngl
+
+        try:
+            return make()
+        except moderngl.Error as exc:
+            reason = str(exc).strip().splitlines()[0] if str(exc).strip() else "refused"
+            raise GloamError(f"cannot allocate {what} on this GL ({reason})") from None
 
     def allowed_samples(self) -> list[int]:
         """The MSAA sample counts this GL supports: powers of two up to GL_MAX_SAMPLES."""
@@ -400,11 +531,14 @@ class Renderer:
     def render_frame(self, scene, camera, w, h, s, *, shading="blinn-phong", depth=0,
                      exclude=frozenset()) -> np.ndarray:  # fmt: skip
         """One frame (or a view nested in one): (H, W, 3) uint8, row 0 at the top."""
+        target = self.target(w, h, s)  # first: a refused framebuffer costs no work
         frame = Frame(self, scene, camera, w, h, s, shading=shading, depth=depth, exclude=exclude)
+        self.check("previous")  # an error left by the caller or the frame before
         for f in frame.features:
             f.prepare(frame)
+            self.check(f"{f.name} prepare")
         ctx = self.ctx
-        target = self.target(w, h, s)
+        target = self.target(w, h, s)  # again: captures in prepare() may have evicted it
         target.fbo.use()
         camera_state = PassState((0, 0, w, h), srgb=True)
         camera_state.apply(ctx)
@@ -431,12 +565,15 @@ class Renderer:
                 prog = frame.program(
                     "core/fullscreen.vert", "core/background.frag", "sky", {"VIEW_RAY": True}
                 )
+                self.check("forward")
                 PassState((0, 0, w, h), depth_func="<=", depth_write=False, srgb=True).apply(ctx)
                 self.fullscreen(prog)
+        self.check("sky" if shading != "bare" else "bare")
         if target.resolve is not target.fbo:
             ctx.copy_framebuffer(target.resolve, target.fbo)
         data = target.resolve.read(components=3, alignment=1)
         ctx.disable_direct(0x8DB9)  # GL_FRAMEBUFFER_SRGB
+        self.check("resolve and readback")
         self.stats["frames"] += 1
         image = np.frombuffer(data, np.uint8).reshape(h, w, 3)
         return np.ascontiguousarray(image[::-1])  # GL rows are bottom-up: flipped once, here
@@ -462,7 +599,7 @@ class Renderer:
         if unknown:
             raise GloamError(f"unknown AOV {unknown[0]!r} (expected: {', '.join(AOV_NAMES)})")
         self._activate()
-        w, h, _ = self._settings(scene, width, height, 1)
+        w, h, _ = self._settings(scene, width, height, 1, aovs=True)
         camera = _checked_camera(camera or scene.camera)
         self.table.sync(scene)
         frame = Frame(self, scene, camera, w, h, 1, purpose="aovs", aov_names=tuple(names))
@@ -477,6 +614,7 @@ class Renderer:
             per_object_culling=True,
             program_for=lambda b: frame.mesh_program("aov", b, "core/aov.frag"),
         )
+        self.check("aov")
         bufs = [np.frombuffer(depth_tex.read(), "f4").reshape(h, w)[::-1]]
         bufs += [np.frombuffer(t.read(), "f4").reshape(h, w, 4)[::-1] for t in others]
         covered = bufs[1][..., 3] > 0.5
@@ -492,6 +630,7 @@ class Renderer:
             out.update(self._visibility(frame, covered))
         self.stats["aov_frames"] += 1
         ctx.front_face = "ccw"
+        self.check("aov readback")
         return out
 
     def _visibility(self, frame: Frame, covered: np.ndarray) -> dict[str, np.ndarray]:

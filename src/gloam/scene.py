@@ -87,7 +87,7 @@ class Model(BaseModel, metaclass=_FriendlyErrors):
     knows, at the cost of reading one integer, that an object has not changed
     since the last frame (its prepared draws are kept)."""
 
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
     _rev: int = PrivateAttr(default_factory=_next_revision)
     #: SceneObject and Material: creating or changing one bumps object_generation()
     _tracks_objects: ClassVar[bool] = False
@@ -106,10 +106,48 @@ class Model(BaseModel, metaclass=_FriendlyErrors):
             if type(self)._tracks_objects:
                 _object_generation[0] += 1
 
+    @model_validator(mode="before")
+    @classmethod
+    def _numbers_in_range(cls, data: Any) -> Any:
+        """One rule for every number of every model: finite (``allow_inf_nan``
+        above) and within +-MAX_MAGNITUDE, so that no product or square the
+        renderer forms in float32 overflows."""
+        where = _out_of_range(data)
+        if where is not None:
+            key, value = where
+            raise ValueError(f"{key}: expected a number within +-{MAX_MAGNITUDE:g}, got {value:g}")
+        return data
+
     @property
     def revision(self) -> int:
         """This model's revision (see the class docstring); nested models have their own."""
         return self.__pydantic_private__["_rev"]
+
+
+#: the largest magnitude of any number in a scene (finite, and squares of
+#: coordinates stay far below float32's 3.4e38)
+MAX_MAGNITUDE = 1e12
+
+
+def _out_of_range(value: Any, key: str = "") -> tuple[str, float] | None:
+    """(key path, value) of the first number in raw data beyond MAX_MAGNITUDE.
+    Nested models were checked when they were made."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, int | float):
+        ok = not math.isfinite(value) or abs(value) <= MAX_MAGNITUDE  # nan/inf: allow_inf_nan
+        return None if ok else (key, float(value))
+    if isinstance(value, dict):
+        for k, v in value.items():
+            found = _out_of_range(v, f"{key}.{k}" if key else str(k))
+            if found:
+                return found
+    elif isinstance(value, list | tuple):
+        for i, v in enumerate(value):
+            found = _out_of_range(v, f"{key}[{i}]")
+            if found:
+                return found
+    return None
 
 
 def _scene_error(exc: ValidationError, where: str):

@@ -12,7 +12,7 @@ from pydantic import BaseModel, ValidationError
 
 from .errors import SceneError
 from .scene import PRIMITIVES, SCENE_WRITER, Scene
-from .validation import format_validation_error
+from .validation import CLIP, clip, format_validation_error
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -26,10 +26,50 @@ def scene_from_dict(data: dict, source: str = "<scene>", base_dir: Path | None =
         scene = Scene.model_validate(data)
     except ValidationError as exc:
         raise SceneError(format_validation_error(exc, source, Scene)) from None
+    except RecursionError:
+        raise SceneError(f"{source}: the scene is nested too deeply") from None
     scene.source = source
     scene.base_dir = base_dir if base_dir is not None else Path.cwd()
     check_files(scene)
     return scene
+
+
+def file_kind(path: Path) -> str:
+    """ "file" (a regular file), "folder", "missing", "other" (a FIFO, a device:
+    never opened, it could block forever), or why the path cannot be used
+    (a name too long, a loop of links, no permission)."""
+    import stat
+
+    try:
+        mode = path.stat().st_mode
+    except FileNotFoundError:
+        return "missing"
+    except NotADirectoryError:
+        return "missing"
+    except OSError as exc:
+        return f"cannot use the path ({exc.strerror or type(exc).__name__})"
+    except ValueError:  # an embedded NUL byte
+        return "cannot use the path (it contains a NUL character)"
+    if stat.S_ISREG(mode):
+        return "file"
+    if stat.S_ISDIR(mode):
+        return "folder"
+    return "other"
+
+
+def check_file(path: Path, where: str, what: str = "file") -> None:
+    """Raise SceneError at ``where`` unless ``path`` is a regular file."""
+    kind = file_kind(path)
+    if kind == "file":
+        return
+    shown = clip(str(path), 4 * CLIP)
+    if kind == "missing":
+        raise SceneError(f"{where}: file not found: {shown}")
+    if kind == "folder":
+        raise SceneError(f"{where}: {shown} is a folder, not {what}")
+    if kind == "other":
+        raise SceneError(f"{where}: {shown} is not a regular file (a pipe or a device?)")
+    raise SceneError(f"{where}: {shown}: {kind}")
 
 
 def check_files(scene: Scene) -> None:
@@ -37,11 +77,10 @@ def check_files(scene: Scene) -> None:
     for i, obj in enumerate(scene.objects):
         if isinstance(obj.mesh, str) and obj.mesh not in PRIMITIVES:
             p = scene.resolve(obj.mesh)
-            if p.is_dir():
-                raise SceneError(
-                    f"{scene.source}: objects[{i}].mesh: {p} is a folder, not a mesh file"
-                )
-            if not p.is_file():
+            kind = file_kind(p)
+            if kind != "missing":
+                check_file(p, f"{scene.source}: objects[{i}].mesh", "a mesh file")
+            else:
                 close = difflib.get_close_matches(obj.mesh, list(PRIMITIVES), n=1, cutoff=0.6)
                 hint = (
                     f" (did you mean the primitive '{close[0]}'?)"
@@ -54,15 +93,15 @@ def check_files(scene: Scene) -> None:
             if f is None:
                 continue
             where = f"{scene.source}: objects[{i}].material.{key}"
-            if scene.resolve(f).is_dir():
-                raise SceneError(f"{where}: {scene.resolve(f)} is a folder, not an image file")
-            if not scene.resolve(f).is_file():
-                raise SceneError(f"{where}: file not found: {scene.resolve(f)}")
+            check_file(scene.resolve(f), where, "an image file")
 
 
 def load_scene(path: str | Path) -> Scene:
     """Read and validate a TOML scene file. Raises :class:`SceneError`."""
     path = Path(path)
+    kind = file_kind(path)
+    if kind not in ("file", "missing"):
+        raise SceneError(f"{clip(str(path), 4 * CLIP)}: not a scene file ({kind})")
     try:
         raw = path.read_bytes()
     except FileNotFoundError:
@@ -75,6 +114,8 @@ def load_scene(path: str | Path) -> Scene:
         raise SceneError(f"{path}: not a text (UTF-8) TOML file") from None
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(f"{path}: invalid TOML: {exc}") from None
+    except RecursionError:
+        raise SceneError(f"{path}: invalid TOML: nested too deeply") from None
     return scene_from_dict(data, source=str(path), base_dir=path.resolve().parent)
 
 

@@ -13,10 +13,15 @@ import numpy as np
 
 def _normalize(v) -> np.ndarray:
     v = np.asarray(v, dtype=np.float64)
-    n = np.linalg.norm(v)
-    if n == 0.0:
+    m = float(np.max(np.abs(v))) if v.size else 0.0
+    if m == 0.0 or not math.isfinite(m):
         raise ValueError("cannot normalize a zero vector")
-    return v / n
+    v = v / m  # scaled first: [1e-300, 0, 0] and [1e308, 1e308, 0] normalize too
+    return v / np.linalg.norm(v)
+
+
+#: a unit vector, robust to tiny and huge components (raises ValueError on zero)
+unit = _normalize
 
 
 def translate(t) -> np.ndarray:

@@ -22,6 +22,17 @@ def _is_type_part(part: Any) -> bool:
     return isinstance(part, str) and (part in _TYPE_NAMES or part.startswith(_TYPE_PREFIXES))
 
 
+#: the longest key or value a message repeats (a 70 KB key is cut, not echoed)
+CLIP = 80
+
+
+def clip(text: str, limit: int = CLIP) -> str:
+    """``text`` cut to about ``limit`` characters, saying how much was left out."""
+    if len(text) <= limit:
+        return text
+    return f"{text[: limit - 20]}... ({len(text)} characters)"
+
+
 def _key_path(loc: tuple) -> str:
     out = ""
     for part in loc:
@@ -30,8 +41,18 @@ def _key_path(loc: tuple) -> str:
         elif (part in _LIGHT_TAGS and out.startswith("lights[")) or _is_type_part(part):
             continue  # pydantic's union member names, not keys of the file
         else:
-            out += ("." if out else "") + str(part)
+            out += ("." if out else "") + clip(str(part))
     return out
+
+
+class _Clipped:
+    """A value whose repr is clipped (messages print ``got {value!r}``)."""
+
+    def __init__(self, value: Any) -> None:
+        self.text = clip(repr(value))
+
+    def __repr__(self) -> str:
+        return self.text
 
 
 def _models_in(annotation: Any) -> list[type[BaseModel]]:
@@ -77,6 +98,7 @@ def _suggest(loc: tuple, root: type[BaseModel]) -> str:
 
 _EXPECTED = {
     "float_parsing": "expected a number",
+    "finite_number": "expected a finite number",
     "float_type": "expected a number",
     "int_parsing": "expected an integer",
     "int_type": "expected an integer",
@@ -98,7 +120,8 @@ def _format_error(err: dict, root: type[BaseModel]) -> str:
     loc = tuple(err["loc"])
     path = _key_path(loc)
     etype = err["type"]
-    got = err.get("input")
+    raw = err.get("input")
+    got = _Clipped(raw)
     if etype == "extra_forbidden":
         return f"{path}: unknown key{_suggest(loc, root)}"
     if etype == "missing":
@@ -106,15 +129,17 @@ def _format_error(err: dict, root: type[BaseModel]) -> str:
             return f"{_key_path(loc[:-1])}: expected a list of 3 numbers"
         return f"{path}: required key is missing"
     if etype == "union_tag_invalid":
-        tag = got.get("type") if isinstance(got, dict) else got
-        return f"{path}.type: expected one of {', '.join(_LIGHT_TAGS)}, got {tag!r}"
+        tag = raw.get("type") if isinstance(raw, dict) else raw
+        return f"{path}.type: expected one of {', '.join(_LIGHT_TAGS)}, got {_Clipped(tag)!r}"
     if etype == "union_tag_not_found":
         return f"{path}.type: required key is missing (one of {', '.join(_LIGHT_TAGS)})"
+    if etype == "finite_number":
+        return f"{path}: expected a finite number, got {got!r}"
     if any(_is_type_part(p) for p in loc):
         return f"{path}: expected a number or a list of 3 numbers, got {got!r}"
     msg = err["msg"]
     if etype.startswith("value_error") or etype == "assertion_error":
-        msg = msg.removeprefix("Value error, ")
+        msg = clip(msg.removeprefix("Value error, "), 4 * CLIP)
         if msg.startswith(("objects[", "lights[")):
             return msg  # a cross-reference error that carries its own key path
         return f"{path}: {msg}" if path else msg

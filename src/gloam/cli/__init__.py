@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import sys
 
-from ..errors import GloamError, ShaderCompileError
+from ..errors import GloamError, GLStateError, ShaderCompileError
 from . import animate, compare, envmap, info, normalmap, render, view
 from .common import EXIT_USAGE, Parser, device_environment
 from .render import demo_scene
@@ -76,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
     except GloamError as exc:
         print(f"gloam: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    except ShaderCompileError as exc:
+    except (ShaderCompileError, GLStateError) as exc:
         print(f"gloam: internal error (please report): {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

@@ -30,6 +30,7 @@ import numpy as np
 
 from ...colors import linear_to_srgb, srgb_to_linear
 from ...errors import GloamError
+from ...images import MAX_IMAGE_SIDE, decode
 from .mapping import FACES
 
 LAYOUTS = ("auto", "faces", "hcross", "vcross", "equirect", "sphere")
@@ -62,13 +63,19 @@ class EnvImage:
 # --- image files ---------------------------------------------------------------------
 
 
-def read_hdr(path) -> np.ndarray:
-    """A Radiance .hdr (RGBE) file as linear float32 (H, W, 3), row 0 at the top."""
+def read_hdr(path, max_side: int = MAX_IMAGE_SIDE) -> np.ndarray:
+    """A Radiance .hdr (RGBE) file as linear float32 (H, W, 3), row 0 at the top.
+    The header and the data length are checked before anything is allocated:
+    sizes from 1 to ``max_side``, enough bytes for every scanline."""
+    import re
+
     p = Path(path)
     try:
         raw = p.read_bytes()
     except FileNotFoundError:
         raise GloamError(f"{p}: image file not found") from None
+    except OSError as exc:
+        raise GloamError(f"{p}: cannot read ({exc.strerror or type(exc).__name__})") from None
     if not (raw.startswith(b"#?RADIANCE") or raw.startswith(b"#?RGBE")):
         raise GloamError(f"{p}: not a Radiance .hdr file")
     pos = 0
@@ -81,18 +88,46 @@ def read_hdr(path) -> np.ndarray:
         if not line:
             break
         if line.startswith(b"FORMAT=") and b"32-bit_rle_rgbe" not in line:
-            raise GloamError(f"{p}: unsupported .hdr format {line.decode(errors='replace')}")
+            raise GloamError(f"{p}: unsupported .hdr format {line[:60].decode(errors='replace')}")
     end = raw.find(b"\n", pos)
-    res = raw[pos:end].split()
+    if end < 0:
+        raise GloamError(f"{p}: truncated .hdr header (no resolution line)")
+    res = raw[pos:end].strip()
     pos = end + 1
-    if len(res) != 4 or res[0] != b"-Y" or res[2] != b"+X":
-        raise GloamError(f"{p}: unsupported .hdr orientation {b' '.join(res).decode()!r}")
-    h, w = int(res[1]), int(res[3])
+    m = re.fullmatch(rb"-Y\s+(\d{1,9})\s+\+X\s+(\d{1,9})", res)
+    if m is None:
+        shown = res[:60].decode(errors="replace")
+        raise GloamError(
+            f"{p}: unsupported .hdr resolution line {shown!r} (expected '-Y height +X width')"
+        )
+    h, w = int(m.group(1)), int(m.group(2))
+    if not (1 <= h <= max_side and 1 <= w <= max_side):
+        raise GloamError(
+            f"{p}: the image is {w}x{h}; sizes from 1 to {max_side} pixels a side are read "
+            "(GL_MAX_TEXTURE_SIZE)"
+        )
     data = np.frombuffer(raw, np.uint8, offset=pos)
+    rle_min = 4 + 8 * -(-w // 128)  # the shortest run-length scanline
+    if data.size < h * min(4 * w, rle_min):
+        raise GloamError(f"{p}: truncated .hdr data ({data.size} bytes for {w}x{h} pixels)")
+    try:
+        out = _decode_rgbe(data, h, w)
+    except (IndexError, ValueError):
+        raise GloamError(f"{p}: truncated or corrupt .hdr data") from None
+    e = out[..., 3].astype(np.int32)
+    scale = np.where(e > 0, np.ldexp(1.0, e - 136), 0.0)
+    return (out[..., :3] * scale[..., None]).astype(np.float32)
+
+
+def _decode_rgbe(data: np.ndarray, h: int, w: int) -> np.ndarray:
+    """(H, W, 4) RGBE bytes from flat or new-style run-length scanlines; a run
+    that is empty or overruns its scanline is corrupt data (ValueError)."""
     out = np.empty((h, w, 4), np.uint8)
     i = 0
     for y in range(h):
         if 8 <= w < 32768 and data[i] == 2 and data[i + 1] == 2 and data[i + 2] < 128:
+            if (int(data[i + 2]) << 8 | int(data[i + 3])) != w:
+                raise ValueError("scanline width")
             i += 4  # new RLE: each channel of the scanline in turn
             for c in range(4):
                 x = 0
@@ -101,18 +136,22 @@ def read_hdr(path) -> np.ndarray:
                     n = int(data[i])
                     if n > 128:
                         n -= 128
+                        if x + n > w:
+                            raise ValueError("run overruns the scanline")
                         row[x : x + n] = data[i + 1]
                         i += 2
                     else:
+                        if n == 0 or x + n > w or i + 1 + n > data.size:
+                            raise ValueError("bad run")
                         row[x : x + n] = data[i + 1 : i + 1 + n]
                         i += 1 + n
                     x += n
         else:  # flat RGBE
+            if i + 4 * w > data.size:
+                raise ValueError("truncated")
             out[y] = data[i : i + 4 * w].reshape(w, 4)
             i += 4 * w
-    e = out[..., 3].astype(np.int32)
-    scale = np.where(e > 0, np.ldexp(1.0, e - 136), 0.0)
-    return (out[..., :3] * scale[..., None]).astype(np.float32)
+    return out
 
 
 def read_linear(path) -> tuple[np.ndarray, bool]:
@@ -120,15 +159,7 @@ def read_linear(path) -> tuple[np.ndarray, bool]:
     p = Path(path)
     if p.suffix.lower() == ".hdr":
         return read_hdr(p), True
-    from PIL import Image, UnidentifiedImageError
-
-    try:
-        with Image.open(p) as im:
-            rgb = np.asarray(im.convert("RGB"), dtype=np.float64) / 255.0
-    except FileNotFoundError:
-        raise GloamError(f"{p}: image file not found") from None
-    except (UnidentifiedImageError, OSError) as exc:
-        raise GloamError(f"{p}: not a readable image ({exc})") from None
+    rgb = np.asarray(decode(p, "RGB"), dtype=np.float32) / np.float32(255.0)
     return srgb_to_linear(rgb).astype(np.float32), False
 
 

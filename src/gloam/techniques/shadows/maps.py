@@ -21,7 +21,7 @@ from ...core.frame import set_uniform
 from ...core.state import PassState
 from ...errors import GloamError
 from ...scene import MOMENT_FILTERS
-from ...transforms import look_at, orthographic, perspective
+from ...transforms import look_at, orthographic, perspective, unit
 
 #: buffers kept per light: a frame and its environment captures (which leave the
 #: reflective object out, so see other casters) each keep theirs
@@ -198,8 +198,7 @@ def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
     his = np.array([b[1] for b in casters + receivers])
     all_corners = _corners(los.min(0), his.max(0))
     if light.type == "directional":
-        d = np.asarray(light.direction, float)
-        d /= np.linalg.norm(d)
+        d = unit(light.direction)
         centre = (los.min(0) + his.max(0)) / 2
         radius = np.linalg.norm(his.max(0) - los.min(0)) / 2 + 1e-3
         view = look_at(centre - d * radius * 2, centre, _any_up(d))

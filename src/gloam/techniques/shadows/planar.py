@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...transforms import normal_matrix
+from ...transforms import normal_matrix, unit
 
 
 def ground_shadow_matrix(light_position) -> np.ndarray:
@@ -67,6 +67,6 @@ def receiver_plane(model: np.ndarray) -> np.ndarray:
     """The world plane (a, b, c, d) of a ``plane`` primitive (y = 0, normal +Y in
     object space) under its world matrix, (a, b, c) the unit front normal."""
     n = normal_matrix(model) @ np.array([0.0, 1.0, 0.0])
-    n /= np.linalg.norm(n)
+    n = unit(n)
     origin = model[:3, 3]
     return np.array([*n, -float(n @ origin)])
