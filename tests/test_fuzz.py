@@ -105,7 +105,7 @@ def mutated_scene(draw):
                     st.lists(st.floats(-1e6, 1e6), max_size=5),
                 )
             )
-            set_at(data, where, value)
+            set_at(data, where, copy.deepcopy(value))  # NASTY's lists stay as they are
         elif action == "drop":
             delete_at(data, where)
         elif action == "add":
@@ -113,9 +113,8 @@ def mutated_scene(draw):
             for part in where[:-1]:
                 node = node[part]
             if isinstance(node, dict):
-                node[draw(st.sampled_from(["colour", "zz", "type", "mesh", "shadow"]))] = draw(
-                    st.sampled_from(NASTY)
-                )
+                key = draw(st.sampled_from(["colour", "zz", "type", "mesh", "shadow"]))
+                node[key] = copy.deepcopy(draw(st.sampled_from(NASTY)))
         else:
             node = data
             for part in where[:-1]:

@@ -45,6 +45,8 @@ SHADINGS = ("blinn-phong", "bare")
 FORWARD = "core/forward.frag"
 #: render targets kept (the least recently used size goes first)
 MAX_TARGETS = 8
+#: textures kept in the cache beyond those the current scene's draws use
+MAX_TEXTURES = 64
 #: the most framebuffer memory one frame may ask for (colour, depth and MSAA
 #: buffers; AOV buffers are 4-byte floats): a larger request is refused before
 #: any work with a one-line error. GLOAM_MAX_TARGET_MB overrides it.
@@ -296,6 +298,21 @@ class Renderer:
     def __exit__(self, *exc) -> None:
         self.close()
 
+    def resource_counts(self) -> dict[str, int]:
+        """The GL objects this renderer's caches hold, by kind (the soak benchmark
+        watches them): textures, framebuffer sets, programs, vertex arrays, mesh
+        parts and their pools' bytes (pools grow, never shrink: a scene that
+        drops its meshes keeps the vertex memory until close())."""
+        pools = self.meshes.pools.values()
+        return {
+            "textures": len(self._textures),
+            "targets": len(self._targets) + len(self._float_targets),
+            "programs": len(self.programs._programs),  # noqa: SLF001
+            "vaos": len(self._empty_vaos),
+            "mesh_parts": len(self.meshes),
+            "pool_bytes": sum((p.vbo.size + p.ibo.size) if p.vbo is not None else 0 for p in pools),
+        }
+
     def info(self) -> dict[str, object]:
         return gl_info(self.ctx, self.backend, self.selection)
 
@@ -330,6 +347,24 @@ class Renderer:
         tex.repeat_x = tex.repeat_y = True
         self._textures[key] = tex
         return tex
+
+    def _trim_textures(self) -> None:
+        """Bound the texture cache: over MAX_TEXTURES, release the oldest textures
+        no prepared draw of the current scene uses (a long session cycling through
+        many texture files keeps a flat memory)."""
+        if len(self._textures) <= MAX_TEXTURES:
+            return
+        used = {
+            id(t) for entries in self.table._entries.values() for e in entries  # noqa: SLF001
+            for t in e.textures.values()
+        }  # fmt: skip
+        for key in list(self._textures):
+            if len(self._textures) <= MAX_TEXTURES:
+                break
+            tex = self._textures[key]
+            if id(tex) not in used:
+                del self._textures[key]
+                tex.release()
 
     def cached_texture(self, key):
         return self._textures.get(key)
@@ -524,6 +559,7 @@ class Renderer:
         w, h, s = self._settings(scene, width, height, samples)
         camera = _checked_camera(camera or scene.camera)
         self.table.sync(scene)
+        self._trim_textures()
         self._warn_about(scene, camera)
         image = self.render_frame(scene, camera, w, h, s, shading=shading)
         return RenderedImage.of(image)

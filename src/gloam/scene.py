@@ -115,7 +115,10 @@ class Model(BaseModel, metaclass=_FriendlyErrors):
         where = _out_of_range(data)
         if where is not None:
             key, value = where
-            raise ValueError(f"{key}: expected a number within +-{MAX_MAGNITUDE:g}, got {value:g}")
+            shown = f"{value:g}" if isinstance(value, float) else str(value)
+            if len(shown) > 24:
+                shown = f"{shown[:8]}... ({len(shown)} digits)"
+            raise ValueError(f"{key}: expected a number within +-{MAX_MAGNITUDE:g}, got {shown}")
         return data
 
     @property
@@ -129,14 +132,16 @@ class Model(BaseModel, metaclass=_FriendlyErrors):
 MAX_MAGNITUDE = 1e12
 
 
-def _out_of_range(value: Any, key: str = "") -> tuple[str, float] | None:
+def _out_of_range(value: Any, key: str = "") -> tuple[str, float | int] | None:
     """(key path, value) of the first number in raw data beyond MAX_MAGNITUDE.
     Nested models were checked when they were made."""
     if isinstance(value, bool):
         return None
     if isinstance(value, int | float):
+        if isinstance(value, int):  # exact: a huge int does not convert to a float
+            return None if abs(value) <= MAX_MAGNITUDE else (key, value)
         ok = not math.isfinite(value) or abs(value) <= MAX_MAGNITUDE  # nan/inf: allow_inf_nan
-        return None if ok else (key, float(value))
+        return None if ok else (key, value)
     if isinstance(value, dict):
         for k, v in value.items():
             found = _out_of_range(v, f"{key}.{k}" if key else str(k))
