@@ -91,8 +91,9 @@ def soak(frames: int, every: int, n_textures: int = 150, log=print) -> list[dict
             scene = gloam.scene_from_dict(frame_scene(k, tex), source=f"frame {k}")
             r.render(scene)
             if k % every == 0:
-                row = {"frame": k, "rss_mb": round(rss_mb(), 1),
-                       "seconds": round(time.perf_counter() - t0, 1), **r.resource_counts()}  # fmt: skip
+                seconds = round(time.perf_counter() - t0, 1)
+                row = {"frame": k, "rss_mb": round(rss_mb(), 1), "seconds": seconds}
+                row.update(r.resource_counts())
                 rows.append(row)
                 log(row)
         assert r.ctx.error == "GL_NO_ERROR", r.ctx.error
