@@ -94,8 +94,17 @@ def mutated_scene(draw):
         if not spots:
             break
         where = draw(st.sampled_from(spots))
-        action = draw(st.sampled_from(["replace", "replace", "replace", "drop", "add", "dup"]))
-        if action == "replace":
+        action = draw(
+            st.sampled_from(["perturb", "perturb", "replace", "replace", "drop", "add", "dup"])
+        )
+        if action == "perturb":  # a plausible value: the frame renders, and its paths run
+            node = data
+            for part in where[:-1]:
+                node = node[part]
+            old = node[where[-1]]
+            if isinstance(old, int | float) and not isinstance(old, bool):
+                node[where[-1]] = type(old)(old * draw(st.sampled_from([-1, 0, 0.5, 2, 3])))
+        elif action == "replace":
             value = draw(
                 st.one_of(
                     st.sampled_from(NASTY),

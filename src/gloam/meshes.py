@@ -306,7 +306,11 @@ def load_mesh_file(path: Path, smooth: bool = True, where: str = "") -> list[Mes
             check_file(Path(f), f"{prefix}{path}", "a file")
     kind = path.suffix.lower().lstrip(".").upper()
     try:
-        loaded = trimesh.load(str(path), process=False, maintain_order=True)
+        import warnings
+
+        with warnings.catch_warnings():  # trimesh's numpy warnings on broken UVs
+            warnings.simplefilter("ignore", RuntimeWarning)
+            loaded = trimesh.load(str(path), process=False, maintain_order=True)
     except IndexError:  # a face naming a vertex the file does not have
         raise SceneError(
             f"{prefix}{path}: not a valid {kind} file (a face refers to a vertex that "
