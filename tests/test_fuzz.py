@@ -357,6 +357,10 @@ def test_fuzz_broken_files(_session_renderer, tmp_path_factory, case):
 @pytest.mark.parametrize("case", sorted(CASES.glob("*")) if CASES.is_dir() else [], ids=str)
 def test_saved_fuzz_cases_replay(_session_renderer, tmp_path, case):
     """Inputs an earlier fuzzing run found failing, kept as regression cases."""
+    if case.suffix in BROKEN_KEYS:  # a broken mesh or image file, placed as the fuzzer did
+        return test_fuzz_broken_files.hypothesis.inner_test(
+            _session_renderer, _Factory(tmp_path), (case.suffix, case.read_bytes())
+        )
     if case.suffix == ".json":
         data = json.loads(case.read_text())
         make = lambda: gloam.scene_from_dict(data, source=case.name, base_dir=EXAMPLES)  # noqa: E731
@@ -365,6 +369,18 @@ def test_saved_fuzz_cases_replay(_session_renderer, tmp_path, case):
         f.write_bytes(case.read_bytes().replace(b'= "assets/', f'= "{EXAMPLES}/assets/'.encode()))
         make = lambda: gloam.load_scene(f)  # noqa: E731
     outcome(_session_renderer, make, "case", case.read_bytes(), case.suffix)
+
+
+class _Factory:
+    """tmp_path_factory's mktemp over one folder (replaying a saved case)."""
+
+    def __init__(self, root: Path) -> None:
+        self.root, self.n = root, 0
+
+    def mktemp(self, name: str) -> Path:
+        self.n += 1
+        (self.root / f"{name}{self.n}").mkdir()
+        return self.root / f"{name}{self.n}"
 
 
 def test_fuzz_outcomes_reported():

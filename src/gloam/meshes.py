@@ -355,7 +355,13 @@ def parts_from_trimesh(
             raise SceneError(f"{where}: not a valid {kind} (a node's transform is not finite)")
         # a singular node matrix (a scale of 0: hidden or flattened parts) is drawn as
         # it is; its normals come from the cofactor matrix (_normal_transform)
-    parts = [_from_trimesh(m, t, smooth, file_tangents) for m, t in items if len(m.faces)]
+    from PIL import Image
+
+    try:  # trimesh decodes embedded images lazily: a broken one fails here
+        parts = [_from_trimesh(m, t, smooth, file_tangents) for m, t in items if len(m.faces)]
+    except (OSError, ValueError, SyntaxError, Image.DecompressionBombError) as exc:
+        reason = str(exc).splitlines()[0][:120] if str(exc) else type(exc).__name__
+        raise SceneError(f"{where}: not a valid {kind} (an embedded image: {reason})") from None
     if not parts:
         raise SceneError(f"{where}: the {kind} contains no triangles")
     return parts
