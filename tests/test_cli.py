@@ -174,3 +174,20 @@ def test_unvalidated_camera_copy_is_a_gloam_error(renderer):
     with pytest.raises(gloam.SceneError, match="camera: position and target must differ"):
         renderer.render(s, bad, width=8, height=8)
     assert renderer.render_aovs(s, "depth", width=8, height=8)["depth"].shape == (8, 8)
+
+
+def test_profile_prints_a_per_pass_table(tmp_path, capsys):
+    from gloam.cli import main as cli_main
+
+    out = tmp_path / "p.png"
+    rc = cli_main(["render", str(REPO / "examples" / "shadows.toml"), "-o", str(out),
+                   "--width", "64", "--height", "48", "--profile", "2", "-q"])  # fmt: skip
+    err = capsys.readouterr().err
+    assert rc == 0 and out.is_file()
+    rows = {line.split()[0]: line for line in err.splitlines() if line.strip()}
+    assert "(median of 2 frame(s))" in err
+    for name in ("forward", "shadows", "readback", "total"):
+        assert name in rows, err
+    total = float(rows["total"].split()[1])
+    parts = [float(line.split()[-2]) for line in err.splitlines()[1:-1]]
+    assert abs(sum(parts) - total) < 0.05 * total + 0.1  # the passes add up to the frame

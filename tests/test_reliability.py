@@ -525,3 +525,29 @@ def test_the_colour_image_is_written_after_its_aovs(tmp_path, capsys):
     written = write_outputs(tmp_path / "w.png", np.zeros((2, 2, 3), np.uint8),
                             {"depth": np.ones((2, 2), np.float32)})  # fmt: skip
     assert written[-1] == tmp_path / "w.png"
+
+
+# --- 15. animations stream their frames -----------------------------------------------
+
+
+@pytest.mark.parametrize("suffix", [".gif", ".mp4"])
+def test_animation_memory_is_flat_in_the_number_of_frames(renderer, tmp_path, suffix):
+    """Peak Python memory (tracemalloc: numpy arrays included) of an animation
+    with 3x the frames grows by less than two frames' worth (320x240x3 = 230 KB
+    a frame): frames go to the encoder (MP4) or to spooled files (GIF), not a list."""
+    import tracemalloc
+
+    from gloam.animation import animate
+
+    s = gloam.scene_from_dict(
+        {"lights": [{"type": "point", "position": [2, 3, 2], "intensity": 20}],
+         "objects": [{"mesh": "plane", "size": 4}, {"mesh": "cube", "position": [0, 0.5, 0]}]}
+    )  # fmt: skip
+    peaks = []
+    for n in (6, 18):
+        tracemalloc.start()
+        animate(renderer, s, str(tmp_path / f"a{n}{suffix}"), frames=n, orbit=90,
+                width=320, height=240, samples=1)  # fmt: skip
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+    assert peaks[1] - peaks[0] < 2 * 320 * 240 * 3, peaks

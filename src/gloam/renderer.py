@@ -186,6 +186,8 @@ class Renderer:
         self.backend = backend
         self.ctx, self.selection = open_context(backend, device, require_gpu)
         self._thread = threading.get_ident()
+        #: a gloam.profile.Profiler: per-pass times of every frame (``--profile``)
+        self.profiler = None
         #: GLOAM_DEBUG=1: glGetError after every pass, a GLStateError naming the pass
         self.debug = os.environ.get("GLOAM_DEBUG", "").strip().lower() in ("1", "true", "yes")
         # dropped without close(): the context (and every GL object in it) is
@@ -244,6 +246,13 @@ class Renderer:
                 "thread that made it; create one Renderer per thread"
             )
         self.ctx.__enter__()
+
+    def _mark(self, name: str, depth: int = 0) -> None:
+        """The end of a pass: the GL error check (GLOAM_DEBUG) and its time (profiler)."""
+        if self.debug:
+            self.check(name)
+        if self.profiler is not None:
+            self.profiler.mark(self.ctx, name, depth)
 
     def check(self, where: str) -> None:
         """With GLOAM_DEBUG=1: raise GLStateError if the GL has recorded an error
@@ -558,10 +567,15 @@ class Renderer:
         self._activate()
         w, h, s = self._settings(scene, width, height, samples)
         camera = _checked_camera(camera or scene.camera)
+        if self.profiler is not None:
+            self.profiler.begin(self.ctx)
         self.table.sync(scene)
         self._trim_textures()
         self._warn_about(scene, camera)
+        self._mark("scene sync")
         image = self.render_frame(scene, camera, w, h, s, shading=shading)
+        if self.profiler is not None:
+            self.profiler.mark(self.ctx, "flip")
         return RenderedImage.of(image)
 
     def render_frame(self, scene, camera, w, h, s, *, shading="blinn-phong", depth=0,
@@ -570,9 +584,10 @@ class Renderer:
         target = self.target(w, h, s)  # first: a refused framebuffer costs no work
         frame = Frame(self, scene, camera, w, h, s, shading=shading, depth=depth, exclude=exclude)
         self.check("previous")  # an error left by the caller or the frame before
+        mark = self._mark
         for f in frame.features:
             f.prepare(frame)
-            self.check(f"{f.name} prepare")
+            mark(f"{f.name} prepare", depth)
         ctx = self.ctx
         target = self.target(w, h, s)  # again: captures in prepare() may have evicted it
         target.fbo.use()
@@ -588,6 +603,7 @@ class Renderer:
             bare = self.programs.get("core/mesh.vert", "core/bare.frag")
             frame.bind(bare, "bare")
             frame.draw_batches(bare, camera_state, per_object_culling=True)
+            mark("bare", depth)
         else:
             frame.draw_batches(
                 None,
@@ -596,20 +612,21 @@ class Renderer:
                 program_for=lambda b: frame.mesh_program("forward", b, FORWARD),
                 before_draw=bind_dynamic,
             )
+            mark("forward", depth)
             _defines, plugs = frame.contributions("sky")
             if not frame.flat_sky and any(p.point == "sky" for p in plugs):
                 prog = frame.program(
                     "core/fullscreen.vert", "core/background.frag", "sky", {"VIEW_RAY": True}
                 )
-                self.check("forward")
                 PassState((0, 0, w, h), depth_func="<=", depth_write=False, srgb=True).apply(ctx)
                 self.fullscreen(prog)
-        self.check("sky" if shading != "bare" else "bare")
+                mark("sky", depth)
         if target.resolve is not target.fbo:
             ctx.copy_framebuffer(target.resolve, target.fbo)
+            mark("msaa resolve", depth)
         data = target.resolve.read(components=3, alignment=1)
         ctx.disable_direct(0x8DB9)  # GL_FRAMEBUFFER_SRGB
-        self.check("resolve and readback")
+        mark("readback", depth)
         self.stats["frames"] += 1
         image = np.frombuffer(data, np.uint8).reshape(h, w, 3)
         return np.ascontiguousarray(image[::-1])  # GL rows are bottom-up: flipped once, here

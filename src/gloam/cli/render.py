@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import sys
 import time
 
-from .common import device_options, frame_options, name_list, quiet
+from .common import device_options, frame_options, name_list, positive, quiet
 
 
 def _aov_names() -> tuple[str, ...]:
@@ -27,14 +28,29 @@ def add_parsers(sub) -> None:
         "(OUT.NAME.npy float data and OUT.NAME.png preview)",
     )
     quiet(r)
+    profile_option(r)
     device_options(r)
     r.set_defaults(handler=run_render)
     d = sub.add_parser("demo", help="render the built-in demo scene")
     d.add_argument("-o", "--output", default="gloam-demo.png", help="output image")
     frame_options(d)
     quiet(d)
+    profile_option(d)
     device_options(d)
     d.set_defaults(handler=run_demo)
+
+
+def profile_option(p) -> None:
+    p.add_argument(
+        "--profile",
+        nargs="?",
+        type=positive,
+        const=5,
+        default=None,
+        metavar="FRAMES",
+        help="render FRAMES more times (default 5) after a warm-up frame and print the "
+        "median time of each pass (glFinish at each pass boundary) on stderr",
+    )
 
 
 def demo_scene():
@@ -74,7 +90,16 @@ def render_to(scene, args, aovs, out) -> None:
                     bar.update(pct - bar.done)
 
             r.progress = report
-        image = r.render(scene, width=args.width, height=args.height, samples=args.samples)
+        frames = 1 + (getattr(args, "profile", None) or 0)
+        if frames > 1:
+            from ..profile import Profiler
+
+            r.profiler = Profiler()
+        for _ in range(frames):
+            image = r.render(scene, width=args.width, height=args.height, samples=args.samples)
+        if r.profiler is not None:
+            print(r.profiler.table(), file=sys.stderr)
+            r.profiler = None
         r.progress = None
         buffers = r.render_aovs(scene, aovs, width=args.width, height=args.height) if aovs else {}
     written = write_outputs(out, image, buffers)
