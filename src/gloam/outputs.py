@@ -28,6 +28,12 @@ def aov_preview(name: str, data: np.ndarray) -> np.ndarray:
         return out
     if name == "normal":
         return np.round((np.nan_to_num(data) * 0.5 + 0.5).clip(0, 1) * 255).astype(np.uint8)
+    if name == "id":  # a distinct colour per object (golden-ratio hues), black background
+        ids = data.astype(np.int64)
+        hue = (ids * 0.618033988749895) % 1.0
+        rgb = np.stack([0.5 + 0.5 * np.cos(2 * np.pi * (hue + o)) for o in (0, 1 / 3, 2 / 3)], -1)
+        rgb[ids == 0] = 0.0
+        return np.round(rgb * 255).astype(np.uint8)
     if name.startswith("visibility"):
         return np.round(np.clip(data, 0, 1) * 255).astype(np.uint8)
     if name == "albedo":

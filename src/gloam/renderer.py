@@ -40,7 +40,7 @@ from .scene import PRIMITIVES, Camera, Scene
 from .shaderlib import ProgramCache
 
 GL_SRGB8_ALPHA8 = 0x8C43
-AOV_NAMES = ("depth", "normal", "albedo", "position", "visibility")
+AOV_NAMES = ("depth", "normal", "albedo", "position", "visibility", "id")
 SHADINGS = ("blinn-phong", "bare")
 FORWARD = "core/forward.frag"
 #: render targets kept (the least recently used size goes first)
@@ -567,6 +567,7 @@ class Renderer:
         self._activate()
         w, h, s = self._settings(scene, width, height, samples)
         camera = _checked_camera(camera or scene.camera)
+        self.check("previous")  # an error left by the caller or the frame before
         if self.profiler is not None:
             self.profiler.begin(self.ctx)
         self.table.sync(scene)
@@ -645,7 +646,9 @@ class Renderer:
         ``normal`` (H, W, 3) unit world normal, ``albedo`` (H, W, 3) linear,
         ``position`` (H, W, 3) world position (nan where no surface),
         ``visibility`` -> one ``visibilityN`` (H, W) array in [0, 1] per non-ambient
-        light N (its index in ``scene.lights``), 1 where no surface is."""
+        light N (its index in ``scene.lights``), 1 where no surface is;
+        ``id`` (H, W) uint16: the drawn object's index in ``scene.objects`` plus 1,
+        0 for the background (segmentation masks)."""
         if isinstance(names, str):
             names = [names]
         unknown = [n for n in names if n not in AOV_NAMES]
@@ -679,6 +682,9 @@ class Renderer:
                 arr = np.array(buf[..., :3])
                 arr[~covered] = np.nan if name == "position" else 0.0
                 out[name] = arr
+        if "id" in names:  # object index + 1, exact in float32 up to 2^24
+            ids = np.where(covered, np.round(bufs[3][..., 3]), 0.0)
+            out["id"] = np.clip(ids, 0, 65535).astype(np.uint16)
         if "visibility" in names:
             out.update(self._visibility(frame, covered))
         self.stats["aov_frames"] += 1

@@ -24,7 +24,7 @@ def add_parsers(sub) -> None:
         type=name_list("AOV", _aov_names),
         default=[],
         metavar="NAMES",
-        help="also write buffers: comma list of depth, normal, albedo, position, visibility "
+        help="also write buffers: comma list of depth, normal, albedo, position, visibility, id "
         "(OUT.NAME.npy float data and OUT.NAME.png preview)",
     )
     quiet(r)
