@@ -291,3 +291,26 @@ def test_id_aov_from_python(renderer):
     ids = renderer.render_aovs(s, ["id"], width=64, height=32)["id"]
     assert ids.dtype == np.uint16 and set(np.unique(ids)) == {0, 1, 2}
     assert ids[16, 24] == 1 and ids[16, 40] == 2 and ids[0, 0] == 0  # x = -0.8 and 0.8
+
+
+def test_ctrl_c_stops_cleanly_and_a_rerun_resumes(batch_dir):
+    jobs_file = batch_dir / "jobs.toml"
+    out = batch_dir / "c"
+    env = {**os.environ, "GLOAM_BATCH_FAULT": "sleep:0.15"}
+    cmd = [sys.executable, "-m", "gloam", "batch", str(jobs_file), "-o", str(out),
+           "--workers", "2", "-q"]  # fmt: skip
+    p = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    manifest = out / "manifest.jsonl"
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        if manifest.is_file() and len(manifest.read_text().splitlines()) >= 6:
+            break
+        time.sleep(0.05)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130 and err.strip() == "gloam: interrupted", err
+    before = {json.loads(x)["name"] for x in manifest.read_text().splitlines()}
+    rows = run(jobs_file, out, workers=2)
+    assert {r["name"] for r in rows if r["status"] == "ok"} == {
+        j.name for j in load_jobs(jobs_file)
+    } - before

@@ -3,7 +3,7 @@ a Ray cluster (gloam.batch)."""
 
 from __future__ import annotations
 
-from .common import name_list, positive, quiet
+from .common import device_options, name_list, positive, quiet
 
 
 def _aov_names() -> tuple[str, ...]:
@@ -38,6 +38,7 @@ def add_parsers(sub) -> None:
         help="comma list of AOVs for every job (default: the job file's aov)",
     )
     quiet(b)
+    device_options(b)  # GLOAM_DEVICE / GLOAM_REQUIRE_GPU: the workers inherit them
     b.set_defaults(handler=run_batch)
 
 
