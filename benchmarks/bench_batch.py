@@ -19,9 +19,8 @@ from pathlib import Path
 import tomli_w
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from tests.test_batch import JOBS_40, SCENE_A, SCENE_B  # noqa: E402
-
 from gloam.batch import load_jobs, run  # noqa: E402
+from tests.test_batch import JOBS_40, SCENE_A, SCENE_B  # noqa: E402
 
 
 def main() -> None:
