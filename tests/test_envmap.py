@@ -299,7 +299,7 @@ def test_dynamic_reflection_sees_its_neighbours(renderer, tmp_path):
     before = renderer.stats["env_captures"]
     img = renderer.render(s).astype(int)
     renderer.render(s)
-    assert renderer.stats["env_captures"] - before == 2  # once per frame
+    assert renderer.stats["env_captures"] - before == 1  # nothing it sees changed: re-used
     # the mirror's right side (facing +X, towards the cube) reflects the white cube
     on = np.isfinite(renderer.render_aovs(s, ["position"])["position"][..., 0])
     mirror = on.copy()
@@ -505,3 +505,57 @@ def test_refraction_through_a_glass_sphere_matches_the_optics(renderer, model):
     assert inner.sum() > 300
     assert np.median(du) < 0.01 and np.median(dv) < 0.01, (np.median(du), np.median(dv))
     assert np.percentile(du, 95) < 0.03 and np.percentile(dv, 95) < 0.03
+
+
+def moving_cube_scene(tmp_path, update: str):
+    objs = [
+        {**MIRROR, "material": {**MIRROR["material"], "env": "dynamic", "env_update": update}},
+        {"mesh": "cube", "size": 1, "position": [2.5, 0, 0], "material": {"diffuse": [1, 1, 1]}},
+    ]
+    s = env_scene({"map": face_cube(tmp_path), "dynamic_size": 32}, objs, width=121, height=81)
+    s.lights = [gloam.AmbientLight()]
+    return s
+
+
+@pytest.mark.parametrize("update", ["every-frame", "faces-per-frame:2", "once"])
+def test_env_update_modes(renderer, tmp_path, update):
+    """Faces rendered per frame by each mode while the cube beside the mirror moves,
+    and what the reflection shows once it stops."""
+    s = moving_cube_scene(tmp_path, update)
+    faces = lambda: renderer.stats["env_capture_faces"]  # noqa: E731
+    f0 = faces()
+    first = renderer.render(s)
+    assert faces() - f0 == 6  # the first frame always captures the whole cube
+    renderer.render(s)
+    assert faces() - f0 == 6  # a frame where nothing moved re-uses it
+    per_frame = []
+    for x in (2.3, 2.1):  # the cube moves in two frames, then stays
+        s.objects[1].position = (x, 0.0, 0.0)
+        n = faces()
+        renderer.render(s)
+        per_frame.append(faces() - n)
+    for _ in range(3):  # frames after the move
+        n = faces()
+        last = renderer.render(s)
+        per_frame.append(faces() - n)
+    fresh = moving_cube_scene(tmp_path, "every-frame")
+    fresh.objects[1].position = (2.1, 0.0, 0.0)
+    with gloam.Renderer() as other:
+        truth = other.render(fresh)
+    if update == "every-frame":
+        assert per_frame == [6, 6, 0, 0, 0]
+        assert np.array_equal(last, truth)
+    elif update == "faces-per-frame:2":
+        assert per_frame == [2, 2, 2, 2, 0]  # a change restarts the six, two at a time
+        assert np.array_equal(last, truth)  # every face caught up
+    else:
+        assert per_frame == [0, 0, 0, 0, 0]
+        assert not np.array_equal(last, truth) and np.array_equal(
+            last[:, :85], first[:, :85]
+        )  # the mirror still shows the first frame
+
+
+def test_env_update_is_validated():
+    with pytest.raises(gloam.SceneError, match="faces-per-frame:N"):
+        gloam.Material(env_update="faces-per-frame:7")
+    assert gloam.Material(env_update="faces-per-frame:3").env_update == "faces-per-frame:3"

@@ -240,6 +240,61 @@ def test_volumetric_without_occluders_matches_the_closed_form(renderer, resoluti
     assert np.median(rel) <= 0.01 and rel.max() <= 0.02 + 1.5 / 255 / L[inner].min(), rel.max()
 
 
+def test_capture_fog_stand_in_matches_the_closed_form(renderer):
+    """Inside an environment capture (a nested view, depth 1) volumetric fog is the
+    unshadowed closed form: against the same reference as the march."""
+    s = dark_wall_scene()
+    renderer.prepared(s)
+    img = renderer.render_frame(s, s.camera, W, H, 1, depth=1).astype(float)
+    eye, dirs, _ = pixel_rays({"position": [0, 0, 0], "target": [0, 0, -1], "fov": 50}, W, H)
+    dist = 8.0 / -dirs[..., 2]
+    towards = -SUN_DIR / np.linalg.norm(SUN_DIR)
+    L, _t = gf.homogeneous_inscatter(dist, 0.15, 0.8, 0.3, dirs @ towards, (3.0, 3.0, 3.0))
+    got = srgb_to_linear(img / 255.0)
+    rel = np.abs(got - L) / L
+    assert rel.max() <= 0.005 + 1.0 / 255 / L.min(), rel.max()
+
+
+def test_capture_fog_stand_in_of_a_point_light_matches_the_march(renderer):
+    """A point light in the medium, nothing to shadow it: the capture's quadrature
+    about the light (8 nodes) against the main view's 256-step march."""
+    s = scene(
+        render={"width": 64, "height": 48, "samples": 1, "background": [0, 0, 0]},
+        camera={"position": [0, 0, 4], "target": [0, 0, 0], "fov": 60},
+        lights=[{"type": "point", "position": [0.6, 0.3, 0], "intensity": 3.0}],
+        objects=[{"name": "wall", "mesh": "plane", "size": 100, "position": [0, 0, -3],
+                  "rotation": [90, 0, 0], "material": BLACK}],
+        fog={"mode": "volumetric", "density": 0.2, "albedo": 0.9, "anisotropy": 0.4,
+             "steps": 256, "resolution": 1.0},
+    )  # fmt: skip
+    march = srgb_to_linear(renderer.render(s).astype(float) / 255.0)[..., 0]
+    renderer.prepared(s)
+    img = renderer.render_frame(s, s.camera, 64, 48, 1, depth=1)
+    stand_in = srgb_to_linear(img.astype(float) / 255.0)[..., 0]
+    # an independent reference: 20 000 steps of the single-scattering integral per ray
+    eye, dirs, _ = pixel_rays({"position": [0, 0, 4], "target": [0, 0, 0], "fov": 60}, 64, 48)
+    length = 7.0 / -dirs[..., 2]
+    t = (np.arange(20000) + 0.5) / 20000
+    light = np.array([0.6, 0.3, 0.0])
+    ref = np.zeros(dirs.shape[:2])
+    for r in range(48):
+        ts = t[None, :] * length[r, :, None]  # (64, n)
+        p = eye + dirs[r, :, None, :] * ts[..., None]
+        to = light - p
+        d2 = (to * to).sum(-1)
+        cos_t = (dirs[r, :, None, :] * to).sum(-1) / np.sqrt(d2)
+        phase = gf.henyey_greenstein(cos_t, 0.4)
+        f = 0.2 * 0.9 * np.exp(-0.2 * ts) * np.pi * phase * 3.0 / d2
+        ref[r] = f.sum(-1) * length[r] / len(t)
+    assert ref.max() > 0.2  # the glow around the light
+    err_stand = np.abs(stand_in - ref)
+    err_march = np.abs(march - ref)
+    shown = ref < 0.9  # the glow's centre saturates the 8-bit image
+    rel = (err_stand / np.maximum(ref, 1e-3))[shown]
+    assert np.median(err_stand) <= 1.0 / 255 and rel.max() < 0.03, rel.max()
+    assert err_stand.mean() <= err_march.mean() + 1.0 / 255, (err_stand.mean(), err_march.mean())
+
+
 def test_volumetric_shaft_behind_an_occluder(renderer):
     """A spot light shines down through the fog past a floating box: seen from the
     side, the column under the box is darker than the cone beside it, and only

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import re
 from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal, Union
 
@@ -412,6 +413,25 @@ class Material(Model):
     env_blend: Literal["mix", "multiply", "add"] = Field(
         "mix", description="how reflection/refraction combine with the Blinn-Phong colour"
     )
+    env_update: str = Field(
+        "every-frame",
+        description='env = "dynamic": when the capture is redone. "every-frame": all six '
+        "faces in every frame where something it sees changed (a camera-only move re-uses "
+        'it); "faces-per-frame:N": N of the six faces per such frame, in turn (1 to 6); '
+        '"once": captured in the first frame only. The first frame always captures all six.',
+    )
+
+    @field_validator("env_update")
+    @classmethod
+    def _env_update(cls, v: str) -> str:
+        if v in ("every-frame", "once"):
+            return v
+        m = re.fullmatch(r"faces-per-frame:([1-6])", v)
+        if m is None:
+            raise ValueError(
+                f'expected "every-frame", "once" or "faces-per-frame:N" (N from 1 to 6), got {v!r}'
+            )
+        return v
 
     @field_validator("normal_green", mode="before")
     @classmethod

@@ -75,11 +75,69 @@ vec4 volume_at(float dist) {
 }
 #endif
 
+#ifdef FOG_INSCATTER
+// Volumetric fog's stand-in inside environment captures: the same medium's single
+// scattering along the ray from E (unit dir, length D) without shadows, with no
+// march. Ambient and directional lights: closed form, sigma_s S (1 - T) / sigma_t.
+// Point and spot lights: in the angle phi about the light's closest point on the
+// ray (t = t0 + h tan phi, dt / d^2 = dphi / h) the inverse-square peak is flat,
+// so 8 Gauss-Legendre nodes in phi integrate E(t) pi p(theta) exp(-sigma_t t) dt
+// accurately for any attenuation and cone. Returns (L_in, T) like the march.
+#include "lighting/lights.glsl"
+uniform vec2 u_fog_medium;   // albedo, anisotropy g (sigma_t: u_fog_params.z)
+// 8-point Gauss-Legendre on [-1, 1] (exact for polynomials of degree 15)
+const float FOG_GL_X[4] = float[4](0.1834346425, 0.5255324099, 0.7966664774, 0.9602898565);
+const float FOG_GL_W[4] = float[4](0.3626837834, 0.3137066459, 0.2223810345, 0.1012285363);
+
+float fog_phase(float cos_theta, float g) {   // Henyey-Greenstein
+    float d = 1.0 + g * g - 2.0 * g * cos_theta;
+    return (1.0 - g * g) / (12.5663706 * d * sqrt(d));
+}
+
+vec4 fog_inscatter(vec3 E, vec3 dir, float D) {
+    float st = u_fog_params.z;
+    float ss = st * u_fog_medium.x;
+    float g = u_fog_medium.y;
+    float T = exp(-st * D);
+    float through = st > 0.0 ? (1.0 - T) / st : D;
+    vec3 L = ss * through * 0.25 * u_ambient;
+#if NUM_LIGHTS > 0
+    for (int i = 0; i < NUM_LIGHTS; ++i) {
+        vec3 Ld;
+        if (u_light_position[i].w == 0.0) {
+            vec3 Ei = light_incident(i, E, Ld);
+            L += ss * through * 3.14159265 * fog_phase(dot(dir, Ld), g) * Ei;
+            continue;
+        }
+        vec3 to = u_light_position[i].xyz - E;
+        float t0 = dot(to, dir);
+        float h = max(length(to - t0 * dir), 1e-3 * (1.0 + abs(t0)));
+        float a = atan(-t0 / h);
+        float b = atan((D - t0) / h);
+        float mid = 0.5 * (a + b), half_width = 0.5 * (b - a);
+        for (int k = 0; k < 8; ++k) {
+            float x = (k < 4 ? -1.0 : 1.0) * FOG_GL_X[k & 3];
+            float phi = mid + half_width * x;
+            float c = cos(phi);
+            float t = t0 + h * tan(phi);
+            vec3 Ei = light_incident(i, E + dir * t, Ld);
+            float w = FOG_GL_W[k & 3] * half_width * h / (c * c);
+            L += ss * exp(-st * t) * 3.14159265 * fog_phase(dot(dir, Ld), g) * Ei * w;
+        }
+    }
+#endif
+    return vec4(L, T);
+}
+#endif
+
 // c: lit colour (linear); P: world position; view_depth: -z_eye
 vec3 apply_fog(vec3 c, vec3 P, float view_depth) {
     vec3 E = u_ortho ? P - u_view_dir * view_depth : u_eye;   // where the view ray starts
     float radial = u_ortho ? view_depth : length(P - E);
-#if FOG_MODE == FOG_VOLUMETRIC
+#ifdef FOG_INSCATTER
+    vec4 v = fog_inscatter(E, (P - E) / max(radial, 1e-20), radial);
+    return c * v.a + v.rgb;
+#elif FOG_MODE == FOG_VOLUMETRIC
     vec4 v = volume_at(radial);
     return c * v.a + v.rgb;
 #elif FOG_MODE == FOG_HEIGHT

@@ -2,10 +2,14 @@
 // The sky is at infinite distance: linear, exp and exp2 give the fog colour
 // there; height fog integrates to infinity (finite only looking up); volumetric
 // composites the march, whose length for the sky is u_vol_max (the camera's far
-// plane, or fog.max_distance).
+// plane, or fog.max_distance); FOG_INSCATTER (volumetric fog's stand-in in
+// environment captures, fog/fog.glsl) integrates the same length without shadows.
 #include "fog/fog.glsl"
 #if FOG_MODE == FOG_VOLUMETRIC
 uniform float u_vol_max;
+#endif
+#ifdef FOG_INSCATTER
+uniform float u_fog_sky_distance;  // the sky seen through this much fog (captures)
 #endif
 
 vec3 fog_sky(vec3 c, vec3 origin, vec3 dir) {
@@ -14,6 +18,9 @@ vec3 fog_sky(vec3 c, vec3 origin, vec3 dir) {
     return c * v.a + v.rgb;
 #elif FOG_MODE == FOG_HEIGHT
     return mix(u_fog_color, c, exp(-height_optical_depth(origin, dir, -1.0)));
+#elif defined(FOG_INSCATTER)
+    vec4 v = fog_inscatter(origin, dir, u_fog_sky_distance);
+    return c * v.a + v.rgb;
 #else
     return u_fog_color;
 #endif

@@ -7,6 +7,8 @@
 //   u_light_spot[i]:     xyz = unit spot axis, w = cos(outer half-angle);
 //                        w = -2 for lights without a cone.
 //   u_light_spot_inner[i]: cos(inner half-angle) (-1 without a cone).
+#ifndef LIGHTS_GLSL  // included once (the fog's capture stand-in reads the lights too)
+#define LIGHTS_GLSL
 #ifndef NUM_LIGHTS
 #define NUM_LIGHTS 0
 #endif
@@ -38,3 +40,4 @@ vec3 light_incident(int i, vec3 P, out vec3 L) {
     return u_light_color[i] * (falloff * t * t * (3.0 - 2.0 * t));
 }
 #endif
+#endif  // LIGHTS_GLSL

@@ -58,7 +58,8 @@ class EnvMapFeature(Feature):
             radius = r_obj * float(np.linalg.norm(model[:3, :3], ord=2))  # largest scale
             if m.env == "dynamic":
                 size = scene.environment.dynamic_size if scene.environment else 256
-                g = self.textures.dynamic((i, id(b.mesh)), frame, centre, size, exclude=i)
+                g = self.textures.dynamic((i, id(b.mesh)), frame, centre, size, exclude=i,
+                                          update=m.env_update)  # fmt: skip
                 u = {
                     "u_env_rotation": np.eye(3),
                     "u_env_view": np.ascontiguousarray(view[:3, :3]),

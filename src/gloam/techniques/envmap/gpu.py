@@ -128,6 +128,7 @@ class EnvTextures:
         self.r = renderer
         self._scene_env: tuple[str, GpuEnv] | None = None
         self._dynamic: dict[object, GpuEnv] = {}
+        self._dynamic_state: dict[object, dict] = {}
         self._probe_targets: dict[tuple[int, int], list] = {}
         renderer.ctx.enable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)
 
@@ -138,6 +139,7 @@ class EnvTextures:
         for g in self._dynamic.values():
             g.release()
         self._dynamic.clear()
+        self._dynamic_state.clear()
         for res in self._probe_targets.values():
             for x in res:
                 x.release()
@@ -204,12 +206,15 @@ class EnvTextures:
     # --- capture ------------------------------------------------------------------------
 
     def capture(self, scene, at, size: int, exclude: int | None = None, progress=None,
-                frame=None) -> EnvImage:  # fmt: skip
+                frame=None, faces=FACES, samples: int | None = None) -> EnvImage:  # fmt: skip
         """The lecture's capture: the scene's six 90-degree views from ``at`` (every
         technique the scene uses), as a linear cube. ``exclude``: an object index
         left out (a reflective object capturing its own surroundings). Each face
         is a view nested in ``frame`` (or a top-level one): no captures inside
-        captures, so dynamic mirrors show matte in it."""
+        captures, so dynamic mirrors show matte in it, and the nested views use
+        the capture's reduced features (see docs/scene-format.md). ``faces``: the
+        faces to render (the others are zero); ``samples``: MSAA of each face
+        (default: the scene's)."""
         from ...scene import Camera
 
         if frame is None:
@@ -217,9 +222,11 @@ class EnvTextures:
         at = np.asarray(at, dtype=np.float64)
         near = min(scene.camera.near, 0.05)
         left_out = frozenset() if exclude is None else frozenset([exclude])
-        samples = int(scene.render.samples)
-        faces = []
-        for f in FACES:
+        samples = int(scene.render.samples if samples is None else samples)
+        out = np.zeros((6, size, size, 3), np.float32)
+        for k, f in enumerate(FACES):
+            if f not in faces:
+                continue
             fwd, up = CAPTURE_VIEWS[f]
             cam = Camera(
                 position=tuple(at),
@@ -234,22 +241,57 @@ class EnvTextures:
             else:
                 img = self.r.render_frame(scene, cam, size, size, samples, depth=1,
                                           exclude=left_out)  # fmt: skip
-            faces.append(srgb_to_linear(img[::-1] / 255.0).astype(np.float32))
+            out[k] = srgb_to_linear(img[::-1] / 255.0)
+            self.r.stats["env_capture_faces"] += 1
             if progress is not None:
                 progress.update(1, f)
         self.r.stats["env_captures"] += 1
-        return EnvImage("cube", np.stack(faces), False, "capture")
+        return EnvImage("cube", out, False, "capture")
 
-    def dynamic(self, key, frame, at, size: int, exclude: int) -> GpuEnv:
-        """A re-captured cube for a dynamic reflective object, its texture reused."""
-        cube = self.capture(frame.scene, at, size, exclude, frame=frame)
+    def dynamic(self, key, frame, at, size: int, exclude: int, update: str = "every-frame"
+                ) -> GpuEnv:  # fmt: skip
+        """The cube of a dynamic reflective object, brought up to date as ``update``
+        says ("every-frame", "faces-per-frame:N", "once"). Faces are re-rendered
+        only when what the capture sees may have changed: the scene's draws, its
+        lights, environment, fog or background, the capture point or size (a
+        camera-only move re-uses the cube). The first frame of a scene (another
+        Scene object) captures all six. Captures render one sample per pixel."""
+        scene = frame.scene
+        seen = (
+            self.r.table.revision,
+            tuple(light.revision for light in scene.lights),
+            scene.environment.revision if scene.environment is not None else None,
+            scene.fog.revision if scene.fog is not None else None,
+            tuple(scene.render.background),
+            tuple(np.round(np.asarray(at, float), 9)),
+            size,
+            scene.camera.near,
+            scene.camera.far,
+        )
+        st = self._dynamic_state.get(key)
         g = self._dynamic.get(key)
-        if g is None or g.size != size:
+        if g is None or g.size != size or st is None or st["scene"] != id(scene):
+            cube = self.capture(scene, at, size, exclude, frame=frame, samples=1)
             if g is not None:
                 g.release()
             g = self._dynamic[key] = GpuEnv(self.r.ctx, cube)
-        else:
-            for k in range(6):
-                g.texture.write(k, np.minimum(cube.data[k], 65504.0).astype("f2").tobytes())
-            g.texture.build_mipmaps()
+            self._dynamic_state[key] = {"seen": seen, "stale": [], "next": 0, "scene": id(scene)}
+            return g
+        if update == "once":
+            return g
+        if seen != st["seen"]:
+            st["seen"] = seen
+            st["stale"] = list(FACES)  # every face, taking turns from where the last left
+        if not st["stale"]:
+            return g
+        n = 6 if update == "every-frame" else int(update.rsplit(":", 1)[1])
+        order = [FACES[(st["next"] + j) % 6] for j in range(6)]
+        todo = [f for f in order if f in st["stale"]][:n]
+        cube = self.capture(scene, at, size, exclude, frame=frame, faces=todo, samples=1)
+        for f in todo:
+            k = FACES.index(f)
+            g.texture.write(k, np.minimum(cube.data[k], 65504.0).astype("f2").tobytes())
+            st["stale"].remove(f)
+        st["next"] = (FACES.index(todo[-1]) + 1) % 6
+        g.texture.build_mipmaps()
         return g

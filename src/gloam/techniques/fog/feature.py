@@ -53,6 +53,9 @@ class FogFeature(Feature):
         if frame.purpose != "image":
             return
         fog = frame.scene.fog
+        if fog.mode == "volumetric" and frame.depth > 0:
+            self._capture_fog(frame)  # no march inside an environment capture
+            return
         defines: dict[str, object] = {"USE_FOG": True, "FOG_MODE": MODES[fog.mode]}
         if fog.distance == "planar":
             defines["FOG_PLANAR"] = True
@@ -107,6 +110,25 @@ class FogFeature(Feature):
             set_uniform(program, name, value)
         for name, (tex, unit_name) in textures.items():
             set_uniform(program, name, frame.units.bind(tex, unit_name))
+
+    def _capture_fog(self, frame) -> None:
+        """Volumetric fog in an environment capture, priced like a game engine's
+        reflection probe: no distance pass, no march, no shadow lookups. The same
+        medium's unshadowed single scattering in closed form per pixel
+        (``fog_inscatter`` in fog/fog.glsl: the lights' glow and the sky's
+        extinction stay; the shafts do not)."""
+        fog = frame.scene.fog
+        far = float(fog.max_distance or frame.camera.far)
+        defines: dict[str, object] = {"USE_FOG": True, "FOG_MODE": MODES["exp"],
+                                      "FOG_INSCATTER": True}  # fmt: skip
+        uniforms = {
+            "u_fog_color": (0.0, 0.0, 0.0),
+            "u_fog_params": (0.0, far, float(fog.density), 1.0),
+            "u_fog_height": (0.0, 0.0),
+            "u_fog_medium": (float(fog.albedo), float(fog.anisotropy)),
+            "u_fog_sky_distance": far,
+        }
+        frame.data[self.name] = (defines, uniforms, {})
 
     # --- volumetric ------------------------------------------------------------------
 

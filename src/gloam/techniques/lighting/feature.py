@@ -17,8 +17,8 @@ from ...core.frame import set_uniform
 from ...lights import homogeneous_light
 from ...shaderlib import Plug
 
-#: the passes whose programs read the lights
-LIT_PASSES = ("forward", "visibility", "volumetric")
+#: the passes whose programs read the lights (the sky: fog's in-scattering in captures)
+LIT_PASSES = ("forward", "visibility", "volumetric", "sky")
 
 
 def light_uniforms(scene) -> tuple[dict[str, object], int]:
@@ -67,7 +67,8 @@ class LightingFeature(Feature):
         if pass_name not in LIT_PASSES:
             return None
         _u, n = self._lights(frame)
-        plugs = (Plug("shade", "lighting/blinn_phong.glsl"),) if pass_name != "volumetric" else ()
+        shaded = pass_name in ("forward", "visibility")
+        plugs = (Plug("shade", "lighting/blinn_phong.glsl"),) if shaded else ()
         return Contribution({"NUM_LIGHTS": n}, plugs)
 
     def bind(self, frame, program, pass_name: str) -> None:

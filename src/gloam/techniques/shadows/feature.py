@@ -59,7 +59,12 @@ class ShadowsFeature(Feature):
         code.update({c.light_index: SHADOW_SLOT_SCREEN - c.channel for c in screen.channels})
         lit = [i for i, light in enumerate(frame.scene.lights) if light.type != "ambient"]
         codes = np.array([code.get(i, SHADOW_SLOT_NONE) for i in lit], "i4").tobytes()
-        soft_lights = {i for i, m in slots if m.shadow.filter in ("pcf", "pcss")}
+        # in an environment capture the tap filters look up as hard (maps.defines)
+        soft_lights = (
+            set()
+            if frame.depth > 0
+            else {i for i, m in slots if m.shadow.filter in ("pcf", "pcss")}
+        )
         soft = np.array([int(i in soft_lights) for i in lit], "i4").tobytes()
         frame.data[self.name] = ShadowFrame(slots, screen, codes, soft)
 
@@ -72,7 +77,7 @@ class ShadowsFeature(Feature):
         defines: dict[str, object] = {}
         plugs: list[Plug] = []
         if st.slots:
-            defines.update(self.maps.defines(st.slots))
+            defines.update(self.maps.defines(st.slots, capture=frame.depth > 0))
             if pass_name != "volumetric":
                 plugs.append(Plug("vertex", "shadows/shadow_map_vertex.glsl", "shadow_vertex"))
         if st.screen.channels and pass_name != "volumetric":

@@ -460,10 +460,16 @@ class ShadowMaps:
             u["u_shadow_moment_range"] = np.array(mrange, "f4").tobytes()
         return u
 
-    def defines(self, slots: list[tuple[int, ShadowMap]]) -> dict[str, object]:
-        """Compile-time per slot: its filter and whether it is a point light's atlas."""
+    def defines(self, slots: list[tuple[int, ShadowMap]], capture: bool = False
+                ) -> dict[str, object]:  # fmt: skip
+        """Compile-time per slot: its filter and whether it is a point light's atlas.
+        ``capture``: a view inside an environment capture, where the tap-loop
+        filters (pcf, pcss) look up as ``hard`` (one bilinear compare: a reflection
+        a few hundred pixels wide does not show the difference; the moment
+        filters keep their four fetches)."""
         d: dict[str, object] = {"USE_SHADOW_MAPS": True, "SHADOW_SLOTS": len(slots)}
         for k, (_i, m) in enumerate(slots):
-            d[f"SHADOW_FILTER_{k}"] = FILTERS[m.shadow.filter]
+            f = m.shadow.filter
+            d[f"SHADOW_FILTER_{k}"] = FILTERS["hard" if capture and f in ("pcf", "pcss") else f]
             d[f"SHADOW_CUBE_{k}"] = int(len(m.frustum.views) == CUBE_VIEWS)
         return d
