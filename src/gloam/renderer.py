@@ -45,6 +45,9 @@ SHADINGS = ("blinn-phong", "bare")
 FORWARD = "core/forward.frag"
 #: render targets kept (the least recently used size goes first)
 MAX_TARGETS = 8
+#: FXAA (render.aa = "fxaa"): relative edge threshold, absolute minimum (perceptual
+#: luma), sub-pixel amount: Lottes' "high quality" preset
+FXAA_SETTINGS = (0.125, 0.0312, 0.75)
 #: textures kept in the cache beyond those the current scene's draws use
 MAX_TEXTURES = 64
 #: the most framebuffer memory one frame may ask for (colour, depth and MSAA
@@ -90,6 +93,7 @@ class _Target:
     fbo: object  # where the pass draws
     resolve: object  # single-sample fbo read back (same as fbo when samples == 1)
     resources: list
+    color: object = None  # the single-sample sRGB colour texture (resolve's attachment)
 
     def release(self) -> None:
         for r in self.resources:
@@ -205,6 +209,7 @@ class Renderer:
         self._textures: dict[object, object] = {}
         self._targets: OrderedDict[tuple, _Target] = OrderedDict()
         self._float_targets: OrderedDict[tuple, list] = OrderedDict()
+        self._post_targets: OrderedDict[tuple, list] = OrderedDict()
         self._empty_vaos: dict[int, object] = {}
         self._closed = False
         self._warned_for: tuple | None = None
@@ -295,10 +300,11 @@ class Renderer:
         for target in self._targets.values():
             target.release()
         self._targets.clear()
-        for resources in self._float_targets.values():
+        for resources in [*self._float_targets.values(), *self._post_targets.values()]:
             for res in resources:
                 res.release()
         self._float_targets.clear()
+        self._post_targets.clear()
         self.programs.release()
 
     def __enter__(self) -> Renderer:
@@ -404,10 +410,10 @@ class Renderer:
                 ms_depth = make(ctx.depth_renderbuffer(size, samples=samples))
                 fbo = make(ctx.framebuffer([ms], ms_depth))
                 resolve = make(ctx.framebuffer([color]))
-                return _Target(fbo, resolve, [fbo, resolve, ms, ms_depth, color])
+                return _Target(fbo, resolve, [fbo, resolve, ms, ms_depth, color], color)
             depth = make(ctx.depth_renderbuffer(size))
             fbo = make(ctx.framebuffer([color], depth))
-            return _Target(fbo, fbo, [fbo, depth, color])
+            return _Target(fbo, fbo, [fbo, depth, color], color)
 
         try:
             target = self._allocated(build, f"a {width}x{height} framebuffer with {samples} "
@@ -420,6 +426,71 @@ class Renderer:
         while len(self._targets) > MAX_TARGETS:
             self._targets.popitem(last=False)[1].release()
         return target
+
+    def _fxaa(self, target: _Target, w: int, h: int):
+        """The resolved frame through FXAA (core/fxaa.frag) into a second sRGB
+        target of the same size; returns the framebuffer to read."""
+        key = (w, h)
+        post = self._post_targets.get(key)
+        if post is None:
+            post = self._post_targets[key] = self._allocated(
+                lambda: self._srgb_target(w, h), f"a {w}x{h} post-process target"
+            )
+            while len(self._post_targets) > MAX_TARGETS:
+                for res in self._post_targets.popitem(last=False)[1]:
+                    res.release()
+        else:
+            self._post_targets.move_to_end(key)
+        fbo, _tex, luma_fbo, luma, _depth, color_fbo, depth_fbo = post
+        ctx = self.ctx
+        src = target.color
+        src.filter = (ctx.LINEAR, ctx.LINEAR)
+        src.repeat_x = src.repeat_y = False
+        # 1. perceptual luma, once per pixel
+        luma_fbo.use()
+        PassState((0, 0, w, h), depth_test=False, depth_write=False).apply(ctx)
+        prog = self.programs.get("core/fullscreen.vert", "core/fxaa_luma.frag")
+        set_uniform(prog, "u_color", self.units.bind(src, "fxaa_color"))
+        self.fullscreen(prog)
+        # 2. the frame copied as it is (a blit); depth 1 where FXAA's contrast test
+        #    finds no edge, the cleared 0 on edge pixels
+        ctx.copy_framebuffer(color_fbo, target.resolve)
+        depth_fbo.use()
+        depth_fbo.clear(depth=0.0)
+        PassState((0, 0, w, h), depth_func="1").apply(ctx)  # "1": GL_ALWAYS
+        prog = self.programs.get("core/fullscreen.vert", "core/fxaa_edges.frag")
+        set_uniform(prog, "u_luma", self.units.bind(luma, "fxaa_luma"))
+        set_uniform(prog, "u_texel", (1.0 / w, 1.0 / h))
+        set_uniform(prog, "u_fxaa", FXAA_SETTINGS)
+        self.fullscreen(prog)
+        # 3. FXAA on the edge pixels only (the depth test rejects the others early)
+        fbo.use()
+        PassState((0, 0, w, h), depth_func=">", depth_write=False, srgb=True).apply(ctx)
+        prog = self.programs.get("core/fullscreen.vert", "core/fxaa.frag")
+        set_uniform(prog, "u_color", self.units.bind(src, "fxaa_color"))
+        set_uniform(prog, "u_luma", self.units.bind(luma, "fxaa_luma"))
+        set_uniform(prog, "u_texel", (1.0 / w, 1.0 / h))
+        set_uniform(prog, "u_fxaa", FXAA_SETTINGS)
+        self.fullscreen(prog)
+        return fbo
+
+    def _srgb_target(self, w: int, h: int) -> list:
+        """[sRGB fbo with depth, its texture, luma fbo, its R8 texture, the depth,
+        the sRGB texture alone, the depth alone] (FXAA's passes)."""
+        made = []
+        try:
+            made.append(self.ctx.texture((w, h), 4, internal_format=GL_SRGB8_ALPHA8))
+            made.append(self.ctx.texture((w, h), 1))
+            made[1].repeat_x = made[1].repeat_y = False
+            made.append(self.ctx.depth_renderbuffer((w, h)))
+            ctx = self.ctx
+            return [ctx.framebuffer([made[0]], made[2]), made[0], ctx.framebuffer([made[1]]),
+                    made[1], made[2], ctx.framebuffer([made[0]]),
+                    ctx.framebuffer(depth_attachment=made[2])]  # fmt: skip
+        except Exception:
+            for t in made:
+                t.release()
+            raise
 
     def float_target(self, w: int, h: int, layers: int) -> list:
         """A cached float framebuffer: [fbo, R32F texture, (layers - 1) RGBA32F textures]."""
@@ -625,7 +696,11 @@ class Renderer:
         if target.resolve is not target.fbo:
             ctx.copy_framebuffer(target.resolve, target.fbo)
             mark("msaa resolve", depth)
-        data = target.resolve.read(components=3, alignment=1)
+        read_from = target.resolve
+        if depth == 0 and scene.render.aa == "fxaa":
+            read_from = self._fxaa(target, w, h)
+            mark("fxaa", depth)
+        data = read_from.read(components=3, alignment=1)
         ctx.disable_direct(0x8DB9)  # GL_FRAMEBUFFER_SRGB
         mark("readback", depth)
         self.stats["frames"] += 1

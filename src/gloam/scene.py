@@ -181,6 +181,11 @@ class RenderSettings(Model):
         "1 = one sample per pixel centre",
     )
     background: Color = Field((0.05, 0.05, 0.07), description="sRGB clear colour")
+    aa: Literal["none", "fxaa"] = Field(
+        "none",
+        description='post-process anti-aliasing of the final image: "fxaa" (one cheap '
+        "screen pass; works with any samples, the cheap alternative to MSAA on a CPU)",
+    )
     anisotropy: float = Field(
         8.0, ge=1.0, le=16.0, description="texture anisotropic filtering (1 = trilinear only)"
     )
