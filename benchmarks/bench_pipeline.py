@@ -109,9 +109,8 @@ def main() -> None:
         renderer = r.info()["renderer"]
     print(f"reference scene, {w}x{h}, samples 1, {renderer}; median of {args.frames} frames")
     print(f"| frame | ms | vs raw |\n|---|---|---|\n| raw moderngl | {raw:.2f} | 1.00x |")
-    print(
-        f"| gloam bare | {bare:.2f} | {bare / raw:.2f}x |\n| gloam lit | {lit:.2f} | {lit / raw:.2f}x |"
-    )
+    print(f"| gloam bare | {bare:.2f} | {bare / raw:.2f}x |")
+    print(f"| gloam lit | {lit:.2f} | {lit / raw:.2f}x |")
     for k, t in tables.items():
         print(f"\ngloam {k}:\n{t}")
 
