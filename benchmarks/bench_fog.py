@@ -60,6 +60,39 @@ def main() -> None:
         print(f"| none | {none:.1f} | 1.00x |")
         for name, ms in rows:
             print(f"| {name} | {ms:.1f} | {ms / none:.2f}x |")
+        volumetric_scaling(r, base, kw, max(5, args.frames // 4))
+
+
+def volumetric_scaling(r, base, kw, frames: int) -> None:
+    """The volumetric passes' time (distance pass, march, blur: the fog's
+    ``prepare`` in the per-pass profile) over steps and march resolutions, and a
+    least-squares fit ms = fixed + cost x steps x march megapixels."""
+    import numpy as np
+
+    from gloam.profile import Profiler
+
+    rows = []
+    for res in (0.25, 0.5):
+        for steps in (16, 32, 64, 128):
+            s = base.model_copy(deep=True)
+            s.fog = gloam.Fog(mode="volumetric", density=0.08, steps=steps, resolution=res)
+            r.render(s, **kw)
+            r.profiler = Profiler()
+            for _ in range(frames):
+                r.render(s, **kw)
+            ms = r.profiler.medians(skip_first=False)["fog prepare"]
+            r.profiler = None
+            mp = round(kw["width"] * res) * round(kw["height"] * res) / 1e6
+            rows.append((res, steps, mp, ms))
+    x = np.array([[1.0, st * mp] for _r, st, mp, _ms in rows])
+    y = np.array([ms for *_x, ms in rows])
+    (fixed, per), *_ = np.linalg.lstsq(x, y, rcond=None)
+    print("\nvolumetric passes (distance, march, blur), per-pass profile:")
+    print("| resolution | steps | march MP | ms | ms per step per MP |\n|---|---|---|---|---|")
+    for res, st, mp, ms in rows:
+        print(f"| {res} | {st} | {mp:.3f} | {ms:.1f} | {ms / (st * mp):.1f} |")
+    print(f"fit: {fixed:.1f} ms + {per:.1f} ms per step per megapixel of march "
+          "(with one shadowed spot light)")  # fmt: skip
 
 
 if __name__ == "__main__":
