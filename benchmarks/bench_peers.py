@@ -4,12 +4,12 @@ point light at (2, 4, 2)) plus a directional light travelling along (-1, -2, -1)
 drawn by gloam, pyrender (``pip install pyrender``; EGL) and pygfx (``pip install
 pygfx``; Debian's ``mesa-vulkan-drivers``) when they are installed: without
 shadows, with the sun's shadow map only, and with both lights' (each one's own
-shadow maps; gloam: ``pcf``), at 1280x720 and
-1920x1080, samples 1 and 4 where each supports them (pyrender always renders 4x
-MSAA and has no point-light shadows: no "both" row; pygfx has no MSAA). Every frame is read back to a numpy array. Prints the
-median ms per frame and, for each row, how many times faster gloam is.
+shadow maps; gloam: ``pcf``), at 1280x720 and 1920x1080, samples 1 and 4 where
+each supports them (pyrender always renders 4x MSAA and has no point-light
+shadows: no "both" row; pygfx has no MSAA). Every frame is read back to a numpy
+array. Prints the median ms per frame and how many times faster gloam is.
 
-    .venv/bin/python benchmarks/bench_peers.py [--frames 15] [--sizes 1280x720,1920x1080] [--profile]
+    .venv/bin/python benchmarks/bench_peers.py [--frames 15] [--sizes 1280x720] [--profile]
 """
 
 from __future__ import annotations
