@@ -58,8 +58,10 @@ class EnvMapFeature(Feature):
             radius = r_obj * float(np.linalg.norm(model[:3, :3], ord=2))  # largest scale
             if m.env == "dynamic":
                 size = scene.environment.dynamic_size if scene.environment else 256
+                obj = scene.objects[i]
                 g = self.textures.dynamic((i, id(b.mesh)), frame, centre, size, exclude=i,
-                                          update=m.env_update)  # fmt: skip
+                                          update=m.env_update,
+                                          identity=(obj.revision, m.revision))  # fmt: skip
                 u = {
                     "u_env_rotation": np.eye(3),
                     "u_env_view": np.ascontiguousarray(view[:3, :3]),

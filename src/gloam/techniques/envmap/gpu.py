@@ -248,14 +248,17 @@ class EnvTextures:
         self.r.stats["env_captures"] += 1
         return EnvImage("cube", out, False, "capture")
 
-    def dynamic(self, key, frame, at, size: int, exclude: int, update: str = "every-frame"
-                ) -> GpuEnv:  # fmt: skip
+    def dynamic(self, key, frame, at, size: int, exclude: int, update: str = "every-frame",
+                identity=None) -> GpuEnv:  # fmt: skip
         """The cube of a dynamic reflective object, brought up to date as ``update``
         says ("every-frame", "faces-per-frame:N", "once"). Faces are re-rendered
         only when what the capture sees may have changed: the scene's draws, its
         lights, environment, fog or background, the capture point or size (a
-        camera-only move re-uses the cube). The first frame of a scene (another
-        Scene object) captures all six. Captures render one sample per pixel."""
+        camera-only move re-uses the cube). ``identity``: the reflective object's
+        own revision; when it changes (another scene, or the object itself edited)
+        all six faces are captured, whatever ``update`` says. Copies of a scene
+        keep revisions (the viewer copies it every frame): their captures are
+        re-used. Captures render one sample per pixel."""
         scene = frame.scene
         seen = (
             self.r.table.revision,
@@ -270,12 +273,12 @@ class EnvTextures:
         )
         st = self._dynamic_state.get(key)
         g = self._dynamic.get(key)
-        if g is None or g.size != size or st is None or st["scene"] != id(scene):
+        if g is None or g.size != size or st is None or st["identity"] != identity:
             cube = self.capture(scene, at, size, exclude, frame=frame, samples=1)
             if g is not None:
                 g.release()
             g = self._dynamic[key] = GpuEnv(self.r.ctx, cube)
-            self._dynamic_state[key] = {"seen": seen, "stale": [], "next": 0, "scene": id(scene)}
+            self._dynamic_state[key] = {"seen": seen, "stale": [], "next": 0, "identity": identity}
             return g
         if update == "once":
             return g
