@@ -57,7 +57,8 @@ def test_example_matches_its_screenshot(renderer, path, tmp_path, request):
     assert ok, f"{path.name}: {off:.2f} % of pixels off, mean {diff.mean():.2f}"
 
 
-SCRIPTS = sorted((REPO / "examples").rglob("*.py"))
+# the lecture companion's scripts take other arguments: tests/test_lecture.py runs them
+SCRIPTS = sorted(p for p in (REPO / "examples").rglob("*.py") if p.parent.name != "lecture")
 
 
 @pytest.mark.parametrize("path", SCRIPTS, ids=lambda p: p.stem)

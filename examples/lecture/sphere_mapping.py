@@ -1,0 +1,13 @@
+"""The lecture companion's page "sphere-mapping" (gloam.lecture): prints the numbers its
+slides work out and renders its pictures side by side.
+
+    python examples/lecture/sphere_mapping.py [-o DIR]
+"""
+
+import sys
+
+from gloam.cli import main
+
+if __name__ == "__main__":
+    args = sys.argv[1:] or ["-o", "lecture"]
+    sys.exit(main(["lecture", "sphere-mapping", *args]))
