@@ -15,6 +15,7 @@ pages render from a ``pip install`` too.
 from __future__ import annotations
 
 import math
+import os
 import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -51,9 +52,8 @@ class Page:
 
 def procedural_cube(folder: Path, size: int = 64) -> Path:
     """Six face PNGs (px.png ...) of the procedural map in ``folder``."""
-    from PIL import Image
-
     from ..colors import linear_to_srgb
+    from ..images import write_image
 
     folder.mkdir(parents=True, exist_ok=True)
     names = {"+x": "px", "-x": "nx", "+y": "py", "-y": "ny", "+z": "pz", "-z": "nz"}
@@ -62,13 +62,16 @@ def procedural_cube(folder: Path, size: int = 64) -> Path:
     for face, rgb in FACE_COLOURS.items():
         img = np.asarray(rgb)[None, None, :] * (0.55 + 0.45 * g[..., None])
         srgb = np.round(linear_to_srgb(img) * 255).astype(np.uint8)
-        Image.fromarray(srgb).save(folder / f"{names[face]}.png")
+        write_image(folder / f"{names[face]}.png", srgb)  # atomic: processes may share it
     return folder
 
 
 def asset_folder() -> Path:
     """A cache folder of generated assets (the procedural cube map)."""
-    folder = Path(tempfile.gettempdir()) / "gloam-lecture"
+    from .. import __version__
+
+    # per version and user: a cache made by another gloam is never reused
+    folder = Path(tempfile.gettempdir()) / f"gloam-lecture-{__version__}-{os.getuid()}-v1"
     if not (folder / "cube" / "nz.png").is_file():
         procedural_cube(folder / "cube")
     return folder
