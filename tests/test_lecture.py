@@ -56,6 +56,13 @@ def test_fog_worked_numbers():
     assert r["radial distance z / cos"] == pytest.approx(10 / np.cos(np.radians(27)))
 
 
+def test_shadow_buffer_is_cached_while_the_eye_moves(_session_renderer):
+    _session_renderer._activate()
+    n = lecture.measured_numbers(_session_renderer, "shadow-buffer")
+    assert n["buffer renders while the eye moves (3 frames)"] == 0
+    assert n["buffer renders when the light moves"] == 1
+
+
 def test_sphere_map_numbers():
     n = lecture.page("sphere-mapping").numbers()
     assert n["sphere map of R=(0,0,1)"] == (0.5, 0.5)  # straight back: the disc's centre

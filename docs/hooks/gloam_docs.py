@@ -197,7 +197,7 @@ def lecture_pages(renderer, scale: float) -> None:
         images = lecture.render_page(renderer, page.name, w, h)
         lines = [f"# {k}. {page.title}", "", f"*{page.slides} of the lecture.*", "", page.idea, "",
                  "**Formula**", "", f"    {page.formula}", ""]  # fmt: skip
-        numbers = page.numbers()
+        numbers = {**page.numbers(), **lecture.measured_numbers(renderer, page.name, w, h)}
         if numbers:
             lines += ["**Worked numbers** (computed by `gloam.lecture`, asserted in "
                       "`tests/test_lecture.py`)", "", "| quantity | value |",

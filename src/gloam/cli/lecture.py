@@ -50,6 +50,7 @@ def run_lecture(args) -> int:
         raise OutputError(f"{out}: cannot create the folder ({exc.strerror})") from None
     with Renderer() as r:
         images = lecture.render_page(r, page.name, args.width, args.height)
+        measured = lecture.measured_numbers(r, page.name, args.width, args.height)
     written = []
     for k, img in enumerate(images.values()):
         written.append(write_image(out / f"{page.name}-{k}.png", img))
@@ -59,7 +60,7 @@ def run_lecture(args) -> int:
     if not args.quiet:
         print(f"{page.title} ({page.slides})")
         print(f"  {page.formula}")
-        for key, value in page.numbers().items():
+        for key, value in {**page.numbers(), **measured}.items():
             print(f"  {key}: {value}")
         for label, path in zip(images, written, strict=False):
             print(f"  {label}: {path}")

@@ -48,6 +48,9 @@ class Page:
     code: list[str]  # "module:function" or "shaders/chunk.glsl"
     numbers: Callable[[], dict] = field(default=lambda: {})
     pictures: Callable[[Path], dict] = field(default=lambda folder: {})  # label -> scene dict
+    #: (renderer, folder, width, height) -> ({label: image}, {quantity: value}): what
+    #: needs the renderer itself (a buffer's contents, a counter)
+    measured: Callable | None = None
 
 
 def procedural_cube(folder: Path, size: int = 64) -> Path:
@@ -203,8 +206,9 @@ def _shadow_numbers() -> dict:
     m = ground_shadow_matrix(light)
     v = np.array([0.5, 1.0, 0.5, 1.0])
     p = m @ v
-    return {"light": light, "P[3][1] = -1/y_l": -1.0 / light[1], "M": m.round(6).tolist(),
-            "V=(0.5,1,0.5) -> V'": tuple(float(x) for x in (p[:3] / p[3]).round(6))}  # fmt: skip
+    m = m.round(6) + 0.0  # + 0.0: no "-0.0" on the page
+    return {"light": light, "P[3][1] = -1/y_l": -1.0 / light[1], "M": m.tolist(),
+            "V=(0.5,1,0.5) -> V'": tuple(float(x) + 0.0 for x in (p[:3] / p[3]).round(6))}  # fmt: skip
 
 
 def _fog_numbers() -> dict:
@@ -368,6 +372,7 @@ PAGES: list[Page] = [
             "shadow buffer (hard)": _caster_scene({"filter": "hard"}),
             "shadow buffer (pcf)": _caster_scene({"filter": "pcf"}),
         },
+        lambda r, f, w, h: _shadow_buffer_measured(r, w, h),
     ),  # fmt: skip
     Page(
         "soft-shadows",
@@ -450,6 +455,37 @@ PAGES: list[Page] = [
 ]
 
 
+def _shadow_buffer_measured(renderer, w: int, h: int) -> tuple[dict, dict]:
+    """The light's depth buffer as an image, and how many times it is rendered
+    while only the eye moves (0) and when the light moves (1)."""
+    from PIL import Image
+
+    from ..scene_file import scene_from_dict
+
+    s = scene_from_dict(_caster_scene({"filter": "hard"}, "directional"), source="shadow-buffer")
+    renderer.render(s, width=w, height=h)
+    maps = [m for cached in renderer.feature("shadows").maps.maps.values() for m in cached.values()]
+    depth = np.frombuffer(maps[-1].texture.read(), "f4").reshape(maps[-1].frustum.atlas[::-1])
+    img = np.round((1 - depth[::-1]) ** 0.5 * 255).astype(np.uint8)
+    side = min(w, h)
+    view = np.asarray(Image.fromarray(img).convert("RGB").resize((side, side)))
+    canvas = np.full((h, w, 3), 255, np.uint8)
+    canvas[:, (w - side) // 2 : (w - side) // 2 + side] = view[:h]
+    before = renderer.stats["shadow_passes"]
+    for k in range(3):  # the eye orbits
+        s.camera.position = (4.0 * math.cos(k), 2.6, 4.0 * math.sin(k) + 1.0)
+        renderer.render(s, width=w, height=h)
+    eye_only = renderer.stats["shadow_passes"] - before
+    s.lights[1].direction = (-0.5, -1.0, -0.2)
+    renderer.render(s, width=w, height=h)
+    light_moved = renderer.stats["shadow_passes"] - before - eye_only
+    return (
+        {"the light's depth buffer (near = bright)": canvas},
+        {"buffer renders while the eye moves (3 frames)": eye_only,
+         "buffer renders when the light moves": light_moved},
+    )  # fmt: skip
+
+
 def _capture_scene(folder: Path, env: str) -> dict:
     return _base(
         camera={"position": [0, 0.8, 3.4], "target": [0, 0.6, 0], "fov": 45},
@@ -522,4 +558,15 @@ def render_page(renderer, name: str, width: int = 480, height: int = 270) -> dic
         with warnings.catch_warnings():  # a skybox alone is meant: no "no objects" warning
             warnings.simplefilter("ignore", GloamWarning)
             out[label] = renderer.render(s, width=width, height=height)
+    if p.measured is not None:
+        images, _numbers = p.measured(renderer, folder, width, height)
+        out.update(images)
     return out
+
+
+def measured_numbers(renderer, name: str, width: int = 96, height: int = 54) -> dict:
+    """The numbers of a page that the renderer measures (empty for most pages)."""
+    p = page(name)
+    if p.measured is None:
+        return {}
+    return p.measured(renderer, prepare(renderer), width, height)[1]
