@@ -207,8 +207,9 @@ def _shadow_numbers() -> dict:
     v = np.array([0.5, 1.0, 0.5, 1.0])
     p = m @ v
     m = m.round(6) + 0.0  # + 0.0: no "-0.0" on the page
+    projected = tuple(float(x) + 0.0 for x in (p[:3] / p[3]).round(6))
     return {"light": light, "P[3][1] = -1/y_l": -1.0 / light[1], "M": m.tolist(),
-            "V=(0.5,1,0.5) -> V'": tuple(float(x) + 0.0 for x in (p[:3] / p[3]).round(6))}  # fmt: skip
+            "V=(0.5,1,0.5) -> V'": projected}  # fmt: skip
 
 
 def _fog_numbers() -> dict:
