@@ -47,7 +47,12 @@ N = int(os.environ.get("GLOAM_FUZZ_EXAMPLES", "40"))
 HANG_S = 120
 OUTCOMES: Counter = Counter()
 
-SCENE_FILES = sorted(EXAMPLES.glob("*.toml")) + sorted((EXAMPLES / "fog").glob("*.toml"))
+# the examples, and the demo (dynamic reflection, volumetric fog, moment shadows)
+SCENE_FILES = (
+    sorted(EXAMPLES.glob("*.toml"))
+    + sorted((EXAMPLES / "fog").glob("*.toml"))
+    + [REPO / "src" / "gloam" / "data" / "demo.toml"]
+)
 SCENES = {p: tomllib.loads(p.read_text()) for p in SCENE_FILES}
 
 NASTY = [
