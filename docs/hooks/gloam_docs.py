@@ -45,31 +45,45 @@ def _write(path: Path, text: str) -> None:
 
 
 def _type_name(annotation) -> str:
-    text = str(annotation)
-    for a, b in (
-        ("typing.", ""),
-        (
-            "Annotated[float, FieldInfo(annotation=NoneType, required=True, "
-            "metadata=[Ge(ge=0.0), Le(le=1.0)])]",
-            "float",
-        ),
-        ("<class '", ""),
-        ("'>", ""),
-        ("gloam.scene.", ""),
-    ):
-        text = text.replace(a, b)
-    if text.startswith("tuple[float, float, float]"):
-        return "[x, y, z]"
-    if "Annotated" in text and text.startswith("tuple"):
-        return "[r, g, b] (0 to 1)" if "le=1.0" in text else "[a, b, c]"
-    return text.replace("|", "\\|")
+    from gloam.scene import Color
+
+    if annotation == Color:
+        return "[r, g, b] (sRGB, 0 to 1)"
+    origin, args = typing.get_origin(annotation), typing.get_args(annotation)
+    if origin is typing.Literal:
+        return "one of " + ", ".join(f'"{a}"' if isinstance(a, str) else str(a) for a in args)
+    if origin is typing.Annotated:
+        return _type_name(args[0])
+    if origin is typing.Union or str(origin) == "<class 'types.UnionType'>":
+        names = [_type_name(a) for a in args if a is not type(None)]
+        names = list(dict.fromkeys(names))
+        text = " or ".join(names)
+        return text + (" (optional)" if type(None) in args else "")
+    if origin is list:
+        inner = args[0]
+        models = _models(inner)
+        if len(models) > 1:
+            return "list of tables (" + ", ".join(m.__name__ for m in models) + ")"
+        return f"list of {_type_name(inner)}"
+    if origin is tuple:
+        if len(args) == 3 and all(_type_name(a) == "float" for a in args):
+            return "[x, y, z]"
+        return "[" + ", ".join(_type_name(a) for a in args) + "]"
+    if origin is dict:
+        return "table"
+    if isinstance(annotation, type):
+        return annotation.__name__
+    return str(annotation).replace("typing.", "").replace("|", "\\|")
 
 
 def _default(info) -> str:
     from pydantic_core import PydanticUndefined
 
     if info.default is PydanticUndefined:
-        return "(required)" if info.default_factory is None else "(computed)"
+        if info.default_factory is None:
+            return "(required)"
+        made = info.default_factory()
+        return "[]" if isinstance(made, list) else "(a table: its defaults)"
     d = info.default
     if isinstance(d, str):
         return f'"{d}"'
