@@ -10,16 +10,13 @@ light; mean |error| over the pixels where plain rendering is off by > 0.02).
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
-from pathlib import Path
 
 import numpy as np
+from bench_pipeline import REFERENCE, median_ms
 
 import gloam
 from gloam.colors import srgb_to_linear
 
-REFERENCE = Path(__file__).resolve().parents[1] / "examples" / "reference.toml"
 W, H = 1280, 720
 
 
@@ -34,17 +31,12 @@ def main() -> None:
         rows, edges = [], None
         for name, aa, samples in (("none", "none", 1), ("fxaa", "fxaa", 1), ("msaa 4x", "none", 4)):
             s.render.aa = aa
-            for _ in range(3):
-                img = r.render(s, width=W, height=H, samples=samples)
-            times = []
-            for _ in range(args.frames):
-                t0 = time.perf_counter()
-                img = r.render(s, width=W, height=H, samples=samples)
-                times.append((time.perf_counter() - t0) * 1000)
-            err = np.abs(srgb_to_linear(img / 255.0) - ref).max(-1)
+            frame = lambda n=samples: r.render(s, width=W, height=H, samples=n)  # noqa: E731
+            ms = median_ms(frame, args.frames)
+            err = np.abs(srgb_to_linear(frame() / 255.0) - ref).max(-1)
             if edges is None:
                 edges = err > 0.02
-            rows.append((name, statistics.median(times), float(err[edges].mean())))
+            rows.append((name, ms, float(err[edges].mean())))
     base_ms, base_err = rows[0][1], rows[0][2]
     print(
         f"reference scene {W}x{H}, median of {args.frames} frames, {int(edges.sum())} edge pixels"

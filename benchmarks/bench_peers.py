@@ -17,28 +17,14 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import statistics
-import time
-from pathlib import Path
 
 import numpy as np
+from bench_pipeline import REFERENCE, median_ms
 
 import gloam
 
-REFERENCE = Path(__file__).resolve().parents[1] / "examples" / "reference.toml"
 SUN = (-1.0, -2.0, -1.0)
 POINT = (2.0, 4.0, 2.0)
-
-
-def median_ms(fn, frames: int, warmup: int = 3) -> float:
-    for _ in range(warmup):
-        fn()
-    times = []
-    for _ in range(frames):
-        t0 = time.perf_counter()
-        fn()
-        times.append((time.perf_counter() - t0) * 1000)
-    return statistics.median(times)
 
 
 def gloam_scene(shadows: str):

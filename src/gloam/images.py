@@ -76,13 +76,9 @@ def decode(path, mode: str, where: str = "", max_side: int | None = None):
     from PIL import UnidentifiedImageError
 
     prefix = f"{where}: " if where else ""
-    try:
+    try:  # open_image reports missing files and folders; this is the decoding
         with open_image(path, where, max_side) as im:
             return im.convert(mode)
-    except FileNotFoundError:
-        raise GloamError(f"{prefix}{path}: image file not found") from None
-    except IsADirectoryError:
-        raise GloamError(f"{prefix}{path}: is a folder, not an image file") from None
     except (UnidentifiedImageError, OSError, ValueError) as exc:
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise GloamError(f"{prefix}{path}: not a readable image ({reason})") from None

@@ -96,26 +96,35 @@ def check_files(scene: Scene) -> None:
             check_file(scene.resolve(f), where, "an image file")
 
 
-def load_scene(path: str | Path) -> Scene:
-    """Read and validate a TOML scene file. Raises :class:`SceneError`."""
+def read_toml(path: str | Path, what: str = "scene file", error=SceneError) -> dict:
+    """The data of a TOML file; ``error`` (a GloamError class) with a one-line
+    message naming the file and ``what`` it is for anything unreadable: missing,
+    not a regular file (a FIFO is never opened), not UTF-8, invalid or too deeply
+    nested TOML."""
     path = Path(path)
     kind = file_kind(path)
     if kind not in ("file", "missing"):
-        raise SceneError(f"{clip(str(path), 4 * CLIP)}: not a scene file ({kind})")
+        raise error(f"{clip(str(path), 4 * CLIP)}: not a {what} ({kind})")
     try:
         raw = path.read_bytes()
     except FileNotFoundError:
-        raise SceneError(f"{path}: scene file not found") from None
+        raise error(f"{path}: {what} not found") from None
     except OSError as exc:
-        raise SceneError(f"{path}: cannot read scene file: {exc.strerror}") from None
+        raise error(f"{path}: cannot read {what}: {exc.strerror}") from None
     try:
-        data = tomllib.loads(raw.decode("utf-8"))
+        return tomllib.loads(raw.decode("utf-8"))
     except UnicodeDecodeError:
-        raise SceneError(f"{path}: not a text (UTF-8) TOML file") from None
+        raise error(f"{path}: not a text (UTF-8) TOML file") from None
     except tomllib.TOMLDecodeError as exc:
-        raise SceneError(f"{path}: invalid TOML: {exc}") from None
+        raise error(f"{path}: invalid TOML: {exc}") from None
     except RecursionError:
-        raise SceneError(f"{path}: invalid TOML: nested too deeply") from None
+        raise error(f"{path}: invalid TOML: nested too deeply") from None
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Read and validate a TOML scene file. Raises :class:`SceneError`."""
+    path = Path(path)
+    data = read_toml(path)
     return scene_from_dict(data, source=str(path), base_dir=path.resolve().parent)
 
 

@@ -19,7 +19,6 @@ import itertools
 import json
 import math
 import re
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -27,11 +26,6 @@ import numpy as np
 
 from ..errors import GloamError, SceneError
 from ..validation import clip
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 #: keys of a job file besides [[jobs]] and [sweep]
 TOP_KEYS = {"aov", "jobs", "sweep"}
@@ -246,20 +240,9 @@ def scene_files(data: dict, base_dir: Path) -> dict[str, str]:
 
 
 def _read_toml(path: Path, what: str) -> dict:
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise BatchError(f"{path}: {what} not found") from None
-    except OSError as exc:
-        raise BatchError(f"{path}: cannot read the {what} ({exc.strerror})") from None
-    try:
-        return tomllib.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError:
-        raise BatchError(f"{path}: not a text (UTF-8) TOML file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise BatchError(f"{path}: invalid TOML: {exc}") from None
-    except RecursionError:
-        raise BatchError(f"{path}: invalid TOML: nested too deeply") from None
+    from ..scene_file import read_toml
+
+    return read_toml(path, what, BatchError)
 
 
 def _aov_list(value, where: str) -> tuple[str, ...]:

@@ -4,12 +4,7 @@ a Ray cluster (gloam.batch)."""
 from __future__ import annotations
 
 from .common import device_options, name_list, positive, quiet
-
-
-def _aov_names() -> tuple[str, ...]:
-    from ..renderer import AOV_NAMES
-
-    return AOV_NAMES
+from .render import _aov_names
 
 
 def add_parsers(sub) -> None:
