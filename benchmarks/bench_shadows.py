@@ -1,7 +1,8 @@
 """Shadow techniques on the reference scene at 1280x720, samples = 1.
 
 Median ms/frame (readback included) for planar shadows and the shadow buffer
-(cached) with each filter, as a ratio
+(cached) with each filter (pcf and pcss with and without their screen-space
+filter, ``denoise``), as a ratio
 to the same scene without shadows, for a point light at (-3, 4, -2) and a
 directional light travelling along (1, -2, 1); then the cost of one
 shadow-buffer render at 1024/2048/4096, and the moment filters' prefilter (moments,
@@ -53,10 +54,10 @@ def main() -> None:
             "median, shadow buffers cached)"
         )
         print(
-            "| light | none ms | planar | hard | pcf (16 taps) | pcss (16 taps) | vsm | evsm "
-            "| msm |"
+            "| light | none ms | planar | hard | pcf (16 taps) | pcf, denoise off | pcss (16 taps) "
+            "| pcss, denoise off | vsm | evsm | msm |"
         )
-        print("|---|---|---|---|---|---|---|---|---|")
+        print("|---|---|---|---|---|---|---|---|---|---|---|")
         for name, light in LIGHTS.items():
             # "none" before and after (a shared machine drifts); a shadowed scene is
             # timed in one run, its buffer cached (alternating scenes would re-render it)
@@ -65,7 +66,9 @@ def main() -> None:
                 "planar": {"technique": "planar", "receiver": "ground"},
                 "hard": {"filter": "hard"},
                 "pcf": {"filter": "pcf"},
+                "pcf raw": {"filter": "pcf", "denoise": False},
                 "pcss": {"filter": "pcss"},
+                "pcss raw": {"filter": "pcss", "denoise": False},
                 "vsm": {"filter": "vsm"},
                 "evsm": {"filter": "evsm"},
                 "msm": {"filter": "msm"},

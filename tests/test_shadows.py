@@ -149,21 +149,6 @@ def test_shadow_size_above_the_gl_limit(renderer):
         renderer.render(s)
 
 
-def test_poisson_disk_prefixes_cover_the_disk():
-    """The PCF tap count is a uniform: every prefix of the disk must be spread out."""
-    from gloam.techniques.shadows.maps import POISSON_DISK
-
-    p = POISSON_DISK
-    assert p.shape == (32, 2)
-    assert (np.linalg.norm(p, axis=1) <= 1.0).all()
-    assert abs((p**2).sum(1).mean() - 0.5) < 1e-9  # uniform unit disk's mean r^2
-    for n in (4, 8, 16, 32):
-        q = p[:n]
-        assert np.linalg.norm(q.mean(0)) < 0.25, n  # centred, not one-sided
-        gaps = np.linalg.norm(q[:, None] - q[None], axis=2) + 9 * np.eye(n)
-        assert gaps.min() > 0.8 / np.sqrt(n), n  # no clumps
-
-
 @pytest.mark.parametrize(
     "light",
     [

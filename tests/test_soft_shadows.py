@@ -48,10 +48,11 @@ def test_msm_is_right_and_smooth(family_results):
     assert max(m["pen_mae"] for m in rows) <= 0.10
     assert 0.6 <= min(m["area"] for m in rows) and max(m["area"] for m in rows) <= 1.6
     assert max(m["bleed"] for m in rows) <= 0.12
-    # smoother than PCSS on every scene with a wide penumbra
-    for pc, ms in zip(family_results["pcss"], rows, strict=True):
-        if pc["penumbra_pixels"] > 1000:
-            assert ms["grain"] < pc["grain"]
+    # smooth on every scene with a wide penumbra (measured 0.013-0.024: mostly the
+    # 256-ray reference's own noise; PCSS unfiltered measured 0.03-0.05 there)
+    for ms in rows:
+        if ms["penumbra_pixels"] > 1000:
+            assert ms["grain"] < 0.03
 
 
 def test_every_moment_filter_shadows_and_follows_the_penumbra(family_results):

@@ -254,6 +254,12 @@ class Shadow(Model):
     samples: int = Field(
         16, ge=1, le=4096, description="PCF/PCSS taps (<= 32) or ray-traced samples per pixel"
     )
+    denoise: bool | None = Field(
+        None,
+        description="pcf, pcss: filter the visibility in screen space (depth- and "
+        "normal-aware) so the taps' grain does not show (default: on for pcss, off for "
+        "pcf, whose fixed kernel is a pixel or two wide)",
+    )
     blur: float = Field(
         2.0,
         ge=0.0,

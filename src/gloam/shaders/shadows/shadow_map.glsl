@@ -24,10 +24,10 @@
 //                      absolute (orthographic); scales the normal offset
 // Per view j = 6k + face: u_shadow_matrix[j] (world -> light clip), u_shadow_tile[j]
 // (atlas uv offset xy and scale zw).
-// u_poisson[MAX_TAPS]: a progressive Poisson disk (shadows.maps.poisson_disk):
-// every prefix of n taps is itself well spread, so the tap count is a uniform.
+// Taps: a golden-angle spiral of n rings (n a uniform), turned and jittered per
+// pixel (shadow_pcf).
 //
-// PCF filters with a per-pixel rotated disk (interleaved gradient noise). No
+// PCF filters with a per-pixel turned disc (interleaved gradient noise). No
 // "early bail" (a few taps deciding fully lit / shadowed pixels): measured on
 // llvmpipe, a per-pixel loop count doubles the cost instead of saving it.
 // PCSS follows Fernando, "Percentage-Closer Soft Shadows" (NVIDIA, 2005):
@@ -39,6 +39,15 @@
 // reference this brings the widths from +50 % to within a pixel).
 #ifndef SHADOW_SLOTS
 #define SHADOW_SLOTS 0
+#endif
+// SHADOW_SOFT_k: the channel of slot k's light in the screen-space filtered
+// visibility (techniques/shadows/filtered.py), -1 when it is not filtered.
+// Compile-time, because llvmpipe runs both sides of a branch: the forward pass
+// must not contain the taps of a light it reads from the filter, nor the
+// pre-pass those of a light it does not filter.
+#if defined(USE_SOFT_VIS) && !defined(SOFT_VIS_OUTPUT)
+#define READ_SOFT_VIS
+uniform sampler2D u_soft_vis;   // the filtered visibility, channel SHADOW_SOFT_k
 #endif
 #define SHADOW_MAX_VIEWS (SHADOW_SLOTS * CUBE_VIEWS)
 
@@ -53,7 +62,6 @@ uniform vec4 u_shadow_size[SHADOW_SLOTS];
 uniform vec4 u_shadow_light[SHADOW_SLOTS];
 uniform mat4 u_shadow_matrix[SHADOW_MAX_VIEWS];
 uniform vec4 u_shadow_tile[SHADOW_MAX_VIEWS];
-uniform vec2 u_poisson[MAX_TAPS];
 uniform vec4 u_shadow_moment[SHADOW_SLOTS];
 uniform sampler2DShadow u_shadow_cmp_0;
 uniform sampler2D u_shadow_raw_0;
@@ -94,10 +102,28 @@ uniform sampler2D u_shadow_moments_3;
 // the radius (world units, at the receiver) of the last PCF/PCSS kernel: the
 // quad average of shadows/shadows.glsl is applied only to kernels wider than a pixel
 float g_filter_world = 0.0;
+// the world size of the fragment's pixel (shadows.glsl sets it before a lookup):
+// a kernel narrower than about a pixel uses a fixed pattern, since turning it per
+// pixel there is grain that neither the quad average nor a screen filter can
+// remove (neighbouring pixels are beyond the kernel's reach)
+float g_pixel_world = 1e30;
+
+// 0 for a kernel of world radius r under ~0.75 pixel, 1 (turned, jittered per
+// pixel) above 1.5 pixels
+float tap_jitter(float r) {
+    return clamp(r / g_pixel_world * (4.0 / 3.0) - 1.0, 0.0, 1.0);
+}
 
 // Interleaved gradient noise (Jimenez 2014): a per-pixel rotation of the disk.
+uniform vec2 u_noise_offset;   // DIAG
 float shadow_noise() {
-    return fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));
+    return fract(52.9829189 * fract(dot(gl_FragCoord.xy + u_noise_offset, vec2(0.06711056, 0.00583715))));
+}
+
+// a second, decorrelated value per pixel (the same noise at a far offset)
+float shadow_noise2() {
+    vec2 p = gl_FragCoord.xy + vec2(47.0, 17.0) + u_noise_offset * 1.37;
+    return fract(52.9829189 * fract(dot(p, vec2(0.06711056, 0.00583715))));
 }
 
 struct ShadowCoord {
@@ -159,13 +185,21 @@ vec2 clamp_tile(vec2 uv, vec4 tile, vec2 texel) {
     return clamp(uv, tile.xy + 0.5 * texel, tile.xy + tile.zw - 0.5 * texel);
 }
 
-float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int taps) {
+float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int taps,
+                 float jitter) {
     vec2 texel = 1.0 / vec2(textureSize(cmp, 0));
-    float a = 6.2831853 * shadow_noise();
-    mat2 rot = mat2(cos(a), sin(a), -sin(a), cos(a));
+    float a = 6.2831853 * shadow_noise() * jitter;
+    float j = mix(0.5, shadow_noise2(), jitter);
     float sum = 0.0;
     for (int t = 0; t < taps; ++t) {
-        vec2 uv = clamp_tile(sc.uv + rot * u_poisson[t] * radius_texels * texel, sc.tile, texel);
+        // tap t is uniform over the ring sqrt(t/n) .. sqrt((t+1)/n) at an angle
+        // turned by the golden angle: over the pixels' jitter (j) and rotation
+        // (a) the taps cover the whole disc evenly, so the expected value is the
+        // disc's exact average (a Poisson set's outer rim is never reached)
+        float rho = sqrt((float(t) + j) / float(taps));
+        float ang = a + 2.39996323 * float(t);
+        vec2 o = rho * vec2(cos(ang), sin(ang));
+        vec2 uv = clamp_tile(sc.uv + o * radius_texels * texel, sc.tile, texel);
         sum += texture(cmp, vec3(uv, sc.depth));
     }
     return sum / float(taps);
@@ -218,7 +252,7 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, int k, ShadowCoord sc, int
     // 3. PCF of that width
     radius = min(radius, 256.0);
     g_filter_world = radius * u_shadow_texel[k] * (persp ? zr : 1.0);
-    return shadow_pcf(cmp, sc, radius, taps);
+    return shadow_pcf(cmp, sc, radius, taps, tap_jitter(g_filter_world));
 }
 
 #include "shadows/moments.glsl"
@@ -236,7 +270,8 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, int k, in
         g_filter_world = u_shadow_size[k].x * u_shadow_texel[k] * zr;
     }
     float v = kind == FILTER_HARD ? texture(cmp, vec3(sc.uv, sc.depth))
-            : kind == FILTER_PCF ? shadow_pcf(cmp, sc, u_shadow_size[k].x, taps)
+            : kind == FILTER_PCF ? shadow_pcf(cmp, sc, u_shadow_size[k].x, taps,
+                                              tap_jitter(g_filter_world))
             : kind == FILTER_PCSS ? shadow_pcss(cmp, raw, k, sc, taps)
             : shadow_moments(mom, k, kind, sc);
     return sc.depth >= 1.0 ? 1.0 : v;   // beyond the light's far plane: unshadowed
@@ -244,20 +279,52 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, int k, in
 
 float shadow_map_visibility(int k, vec3 P, vec3 N) {
 #if SHADOW_SLOTS > 0
-    if (k == 0) return shadow_lookup(u_shadow_cmp_0, u_shadow_raw_0, u_shadow_moments_0, 0,
-                                     SHADOW_FILTER_0, SHADOW_CUBE_0, P, N);
+    if (k == 0) {
+#if defined(READ_SOFT_VIS) && SHADOW_SOFT_0 >= 0
+        return texelFetch(u_soft_vis, ivec2(gl_FragCoord.xy), 0)[SHADOW_SOFT_0];
+#elif defined(SOFT_VIS_OUTPUT) && SHADOW_SOFT_0 < 0
+        return 1.0;
+#else
+        return shadow_lookup(u_shadow_cmp_0, u_shadow_raw_0, u_shadow_moments_0, 0,
+                             SHADOW_FILTER_0, SHADOW_CUBE_0, P, N);
+#endif
+    }
 #endif
 #if SHADOW_SLOTS > 1
-    if (k == 1) return shadow_lookup(u_shadow_cmp_1, u_shadow_raw_1, u_shadow_moments_1, 1,
-                                     SHADOW_FILTER_1, SHADOW_CUBE_1, P, N);
+    if (k == 1) {
+#if defined(READ_SOFT_VIS) && SHADOW_SOFT_1 >= 0
+        return texelFetch(u_soft_vis, ivec2(gl_FragCoord.xy), 0)[SHADOW_SOFT_1];
+#elif defined(SOFT_VIS_OUTPUT) && SHADOW_SOFT_1 < 0
+        return 1.0;
+#else
+        return shadow_lookup(u_shadow_cmp_1, u_shadow_raw_1, u_shadow_moments_1, 1,
+                             SHADOW_FILTER_1, SHADOW_CUBE_1, P, N);
+#endif
+    }
 #endif
 #if SHADOW_SLOTS > 2
-    if (k == 2) return shadow_lookup(u_shadow_cmp_2, u_shadow_raw_2, u_shadow_moments_2, 2,
-                                     SHADOW_FILTER_2, SHADOW_CUBE_2, P, N);
+    if (k == 2) {
+#if defined(READ_SOFT_VIS) && SHADOW_SOFT_2 >= 0
+        return texelFetch(u_soft_vis, ivec2(gl_FragCoord.xy), 0)[SHADOW_SOFT_2];
+#elif defined(SOFT_VIS_OUTPUT) && SHADOW_SOFT_2 < 0
+        return 1.0;
+#else
+        return shadow_lookup(u_shadow_cmp_2, u_shadow_raw_2, u_shadow_moments_2, 2,
+                             SHADOW_FILTER_2, SHADOW_CUBE_2, P, N);
+#endif
+    }
 #endif
 #if SHADOW_SLOTS > 3
-    if (k == 3) return shadow_lookup(u_shadow_cmp_3, u_shadow_raw_3, u_shadow_moments_3, 3,
-                                     SHADOW_FILTER_3, SHADOW_CUBE_3, P, N);
+    if (k == 3) {
+#if defined(READ_SOFT_VIS) && SHADOW_SOFT_3 >= 0
+        return texelFetch(u_soft_vis, ivec2(gl_FragCoord.xy), 0)[SHADOW_SOFT_3];
+#elif defined(SOFT_VIS_OUTPUT) && SHADOW_SOFT_3 < 0
+        return 1.0;
+#else
+        return shadow_lookup(u_shadow_cmp_3, u_shadow_raw_3, u_shadow_moments_3, 3,
+                             SHADOW_FILTER_3, SHADOW_CUBE_3, P, N);
+#endif
+    }
 #endif
     return 1.0;
 }

@@ -15,6 +15,12 @@
 // invocations extend it, they never read another object). Only where the
 // filter kernel is wider than a pixel or two: a 2x2 average would widen a
 // narrow penumbra and show its blocks.
+//
+// u_light_soft[i]: 0 a deterministic filter; 1 a stochastic one, quad-averaged
+// here; 2 a stochastic one filtered in screen space (techniques/shadows/
+// filtered.py): the pre-pass (SOFT_VIS_OUTPUT) computes it as 1 does and writes
+// it with the kernel's size in pixels (g_light_px); the passes after it
+// (USE_SOFT_VIS) read the filtered value (shadow_map.glsl, SHADOW_SOFT_k).
 #ifdef USE_SHADOW_MAPS
 #include "shadows/shadow_map.glsl"
 #endif
@@ -24,8 +30,10 @@
 
 #extension GL_ARB_derivative_control : enable
 uniform int u_light_shadow_slot[NUM_LIGHTS];
-uniform int u_light_soft[NUM_LIGHTS];   // 1: a stochastic filter (quad-averaged)
+uniform int u_light_soft[NUM_LIGHTS];   // see above
 float g_light_vis[NUM_LIGHTS];
+float g_light_px[NUM_LIGHTS];   // the filter kernel's radius in pixels
+
 
 // v averaged with its three neighbours in the 2x2 pixel quad (fine derivatives:
 // dFdxFine(v) = v(right column) - v(left column) of the pixel's quad row)
@@ -62,17 +70,22 @@ void shadow_surface(Surface s, vec3 P) {
     float pixel = 1e30;
 #endif
     for (int i = 0; i < NUM_LIGHTS; ++i) {
+        int soft = u_light_soft[i];
+        g_light_px[i] = 0.0;
 #ifdef USE_SHADOW_MAPS
         g_filter_world = 0.0;
+        g_pixel_world = pixel;
 #endif
         float v = light_visibility_raw(i, P, s.geometric);
         float q = quad_average(v);   // every pixel of the quad runs it: uniform
 #ifdef USE_SHADOW_MAPS
-        float wide = clamp((g_filter_world / max(pixel, 1e-20) - 1.5) * 0.5, 0.0, 1.0);
+        float ratio = g_filter_world / max(pixel, 1e-20);
+        float wide = clamp((ratio - 1.5) * 0.5, 0.0, 1.0);
+        g_light_px[i] = ratio;
 #else
         float wide = 0.0;
 #endif
-        g_light_vis[i] = u_light_soft[i] == 1 ? mix(v, q, wide) : v;
+        g_light_vis[i] = soft >= 1 ? mix(v, q, wide) : v;
     }
 }
 

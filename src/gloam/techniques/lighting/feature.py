@@ -18,7 +18,7 @@ from ...lights import homogeneous_light
 from ...shaderlib import Plug
 
 #: the passes whose programs read the lights (the sky: fog's in-scattering in captures)
-LIT_PASSES = ("forward", "visibility", "volumetric", "sky")
+LIT_PASSES = ("forward", "visibility", "volumetric", "sky", "soft_vis")
 
 
 def light_uniforms(scene) -> tuple[dict[str, object], int]:
@@ -67,7 +67,7 @@ class LightingFeature(Feature):
         if pass_name not in LIT_PASSES:
             return None
         _u, n = self._lights(frame)
-        shaded = pass_name in ("forward", "visibility")
+        shaded = pass_name in ("forward", "visibility", "soft_vis")
         plugs = (Plug("shade", "lighting/blinn_phong.glsl"),) if shaded else ()
         return Contribution({"NUM_LIGHTS": n}, plugs)
 

@@ -17,11 +17,12 @@ from ...constants import SHADOW_SLOT_NONE, SHADOW_SLOT_SCREEN
 from ...core.feature import Contribution, Feature
 from ...core.frame import set_uniform
 from ...shaderlib import Plug
+from .filtered import MAX_FILTERED, SoftFilter
 from .maps import ShadowMaps
 from .screen import ScreenState, ScreenVisibility
 
 #: passes whose programs read the lights' visibility
-SHADOWED_PASSES = ("forward", "visibility", "volumetric")
+SHADOWED_PASSES = ("forward", "visibility", "volumetric", "soft_vis")
 
 
 @dataclass
@@ -29,7 +30,14 @@ class ShadowFrame:
     slots: list = field(default_factory=list)  # (light index, ShadowMap) per buffer slot
     screen: ScreenState = field(default_factory=ScreenState)
     codes: bytes = b""
-    soft: bytes = b""  # per non-ambient light: 1 when its filter is stochastic
+    soft: bytes = b""  # per non-ambient light: 1 stochastic filter, 2 filtered in screen space
+    filtered: list = field(default_factory=list)  # light indices (lights.glsl) filtered
+    soft_texture: object = None  # their filtered visibility (filtered.SoftFilter)
+
+
+def denoise(shadow) -> bool:
+    """Whether a pcf/pcss light's visibility is filtered in screen space."""
+    return shadow.filter == "pcss" if shadow.denoise is None else bool(shadow.denoise)
 
 
 class ShadowsFeature(Feature):
@@ -40,6 +48,7 @@ class ShadowsFeature(Feature):
         super().__init__(renderer)
         self.maps = ShadowMaps(renderer)
         self.screen = ScreenVisibility(renderer)
+        self.filter = SoftFilter(renderer)
 
     def active(self, scene) -> bool:
         return any(getattr(light, "shadow", None) is not None for light in scene.lights)
@@ -47,6 +56,7 @@ class ShadowsFeature(Feature):
     def release(self) -> None:
         self.maps.release()
         self.screen.release()
+        self.filter.release()
 
     def prepare(self, frame) -> None:
         if frame.purpose == "aovs" and "visibility" not in frame.aov_names:
@@ -65,8 +75,16 @@ class ShadowsFeature(Feature):
             if frame.depth > 0
             else {i for i, m in slots if m.shadow.filter in ("pcf", "pcss")}
         )
-        soft = np.array([int(i in soft_lights) for i in lit], "i4").tobytes()
-        frame.data[self.name] = ShadowFrame(slots, screen, codes, soft)
+        # the camera's view: up to MAX_FILTERED of them filtered in screen space
+        denoised = [i for i, m in slots if i in soft_lights and denoise(m.shadow)]
+        filtered = [lit.index(i) for i in denoised[:MAX_FILTERED]]
+        soft = np.array(
+            [2 if n in filtered else int(i in soft_lights)
+             for n, i in enumerate(lit)], "i4",
+        ).tobytes()  # fmt: skip
+        st = frame.data[self.name] = ShadowFrame(slots, screen, codes, soft, filtered)
+        if filtered:
+            st.soft_texture = self.filter.update(frame, filtered)
 
     def contribute(self, frame, pass_name: str) -> Contribution | None:
         st = frame.data.get(self.name)
@@ -78,10 +96,16 @@ class ShadowsFeature(Feature):
         plugs: list[Plug] = []
         if st.slots:
             defines.update(self.maps.defines(st.slots, capture=frame.depth > 0))
+            lit = [i for i, light in enumerate(frame.scene.lights) if light.type != "ambient"]
+            for k, (i, _m) in enumerate(st.slots):
+                n = lit.index(i)
+                defines[f"SHADOW_SOFT_{k}"] = st.filtered.index(n) if n in st.filtered else -1
             if pass_name != "volumetric":
                 plugs.append(Plug("vertex", "shadows/shadow_map_vertex.glsl", "shadow_vertex"))
         if st.screen.channels and pass_name != "volumetric":
             defines["USE_SCREEN_VISIBILITY"] = True
+        if st.filtered and pass_name in ("forward", "visibility"):
+            defines["USE_SOFT_VIS"] = True
         if pass_name != "volumetric":
             plugs.append(Plug("visibility", "shadows/shadows.glsl"))
             plugs.append(Plug("surface", "shadows/shadows.glsl", "shadow_surface", self.order))
@@ -101,3 +125,5 @@ class ShadowsFeature(Feature):
                 program, "u_screen_vis", frame.units.bind(self.screen.texture, "screen_vis")
             )
             set_uniform(program, "u_screen_receiver", st.screen.receivers())
+        if st.soft_texture is not None and "u_soft_vis" in program:
+            set_uniform(program, "u_soft_vis", frame.units.bind(st.soft_texture, "soft_vis"))

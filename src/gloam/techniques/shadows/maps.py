@@ -29,29 +29,6 @@ MAPS_PER_LIGHT = 2
 FILTERS = {f.name.lower(): int(f) for f in ShadowFilter}
 
 
-def poisson_disk(n: int = MAX_TAPS, seed: int = 7, candidates: int = 64) -> np.ndarray:
-    """A progressive Poisson disk in the unit disk: (n, 2), every prefix well spread.
-
-    Mitchell's best-candidate algorithm: each new point is, of ``candidates x
-    (points so far)`` uniform candidates, the one farthest from the points so
-    far. So the first m taps of the filter (m is a uniform) cover the disk too.
-    Scaled so the full set's mean r^2 is 1/2, that of the uniform unit disk."""
-    rng = np.random.default_rng(seed)
-
-    def uniform(m: int) -> np.ndarray:
-        r, a = np.sqrt(rng.random(m)), 2 * np.pi * rng.random(m)
-        return np.stack([r * np.cos(a), r * np.sin(a)], 1)
-
-    pts = [uniform(1)[0]]
-    while len(pts) < n:
-        c = uniform(candidates * len(pts))
-        d = np.linalg.norm(c[:, None] - np.array(pts)[None], axis=2).min(1)
-        pts.append(c[np.argmax(d)])
-    p = np.array(pts)
-    return p * math.sqrt(0.5 / (p**2).sum(1).mean())
-
-
-POISSON_DISK = poisson_disk()
 # cube faces: (direction, up) -- the face is chosen by the major axis of P - light
 CUBE_FACES = (
     ((1, 0, 0), (0, -1, 0)),
@@ -455,7 +432,6 @@ class ShadowMaps:
             u["u_shadow_texel"] = np.array(texel, "f4").tobytes()
             u["u_shadow_matrix"] = mats.tobytes()
             u["u_shadow_tile"] = tiles.tobytes()
-            u["u_poisson"] = POISSON_DISK.astype("f4").tobytes()
             u["u_shadow_moment"] = np.array(moment, "f4").tobytes()
             u["u_shadow_moment_range"] = np.array(mrange, "f4").tobytes()
         return u
