@@ -115,9 +115,12 @@ float tap_jitter(float r) {
 }
 
 // Interleaved gradient noise (Jimenez 2014): a per-pixel rotation of the disk.
-uniform vec2 u_noise_offset;   // DIAG
+// u_noise_offset: shifts the per-pixel noise (0 in frames; benchmarks/soft_expectation.py
+// averages renders over many offsets to measure a filter's expected value)
+uniform vec2 u_noise_offset;
 float shadow_noise() {
-    return fract(52.9829189 * fract(dot(gl_FragCoord.xy + u_noise_offset, vec2(0.06711056, 0.00583715))));
+    vec2 p = gl_FragCoord.xy + u_noise_offset;
+    return fract(52.9829189 * fract(dot(p, vec2(0.06711056, 0.00583715))));
 }
 
 // a second, decorrelated value per pixel (the same noise at a far offset)
