@@ -30,6 +30,8 @@ import math
 import statistics
 import time
 
+from bench_pipeline import median_ms
+
 import gloam
 
 W, H = 64, 36
@@ -122,14 +124,7 @@ def time_raw(n: int, frames: int) -> float:
             vao.render(instances=n)
             fbo.read(components=3)
 
-        for _ in range(3):
-            frame()
-        times = []
-        for _ in range(frames):
-            t0 = time.perf_counter()
-            frame()
-            times.append((time.perf_counter() - t0) * 1000)
-        return statistics.median(times)
+        return median_ms(frame, frames)
     finally:
         ctx.release()
 

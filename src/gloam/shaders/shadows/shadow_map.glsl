@@ -44,7 +44,19 @@
 // visibility (techniques/shadows/filtered.py), -1 when it is not filtered.
 // Compile-time, because llvmpipe runs both sides of a branch: the forward pass
 // must not contain the taps of a light it reads from the filter, nor the
-// pre-pass those of a light it does not filter.
+// pre-pass those of a light it does not filter (shadow_slot).
+#ifndef SHADOW_SOFT_0
+#define SHADOW_SOFT_0 -1
+#endif
+#ifndef SHADOW_SOFT_1
+#define SHADOW_SOFT_1 -1
+#endif
+#ifndef SHADOW_SOFT_2
+#define SHADOW_SOFT_2 -1
+#endif
+#ifndef SHADOW_SOFT_3
+#define SHADOW_SOFT_3 -1
+#endif
 #if defined(USE_SOFT_VIS) && !defined(SOFT_VIS_OUTPUT)
 #define READ_SOFT_VIS
 uniform sampler2D u_soft_vis;   // the filtered visibility, channel SHADOW_SOFT_k
@@ -280,54 +292,37 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, int k, in
     return sc.depth >= 1.0 ? 1.0 : v;   // beyond the light's far plane: unshadowed
 }
 
+// slot k's visibility in this pass: the screen filter's result for a light it
+// filters (SHADOW_SOFT_k = soft >= 0), nothing in the filter's pre-pass for one it
+// does not, else the lookup. soft, like kind, is a literal constant per slot, so
+// the branches fold at compile time.
+float shadow_slot(sampler2DShadow cmp, sampler2D raw, sampler2D mom, int k, int kind,
+                  int cube, int soft, vec3 P, vec3 N) {
+#ifdef READ_SOFT_VIS
+    if (soft >= 0) return texelFetch(u_soft_vis, ivec2(gl_FragCoord.xy), 0)[soft];
+#endif
+#ifdef SOFT_VIS_OUTPUT
+    if (soft < 0) return 1.0;
+#endif
+    return shadow_lookup(cmp, raw, mom, k, kind, cube, P, N);
+}
+
 float shadow_map_visibility(int k, vec3 P, vec3 N) {
 #if SHADOW_SLOTS > 0
-    if (k == 0) {
-#if defined(READ_SOFT_VIS) && SHADOW_SOFT_0 >= 0
-        return texelFetch(u_soft_vis, ivec2(gl_FragCoord.xy), 0)[SHADOW_SOFT_0];
-#elif defined(SOFT_VIS_OUTPUT) && SHADOW_SOFT_0 < 0
-        return 1.0;
-#else
-        return shadow_lookup(u_shadow_cmp_0, u_shadow_raw_0, u_shadow_moments_0, 0,
-                             SHADOW_FILTER_0, SHADOW_CUBE_0, P, N);
-#endif
-    }
+    if (k == 0) return shadow_slot(u_shadow_cmp_0, u_shadow_raw_0, u_shadow_moments_0, 0,
+                                   SHADOW_FILTER_0, SHADOW_CUBE_0, SHADOW_SOFT_0, P, N);
 #endif
 #if SHADOW_SLOTS > 1
-    if (k == 1) {
-#if defined(READ_SOFT_VIS) && SHADOW_SOFT_1 >= 0
-        return texelFetch(u_soft_vis, ivec2(gl_FragCoord.xy), 0)[SHADOW_SOFT_1];
-#elif defined(SOFT_VIS_OUTPUT) && SHADOW_SOFT_1 < 0
-        return 1.0;
-#else
-        return shadow_lookup(u_shadow_cmp_1, u_shadow_raw_1, u_shadow_moments_1, 1,
-                             SHADOW_FILTER_1, SHADOW_CUBE_1, P, N);
-#endif
-    }
+    if (k == 1) return shadow_slot(u_shadow_cmp_1, u_shadow_raw_1, u_shadow_moments_1, 1,
+                                   SHADOW_FILTER_1, SHADOW_CUBE_1, SHADOW_SOFT_1, P, N);
 #endif
 #if SHADOW_SLOTS > 2
-    if (k == 2) {
-#if defined(READ_SOFT_VIS) && SHADOW_SOFT_2 >= 0
-        return texelFetch(u_soft_vis, ivec2(gl_FragCoord.xy), 0)[SHADOW_SOFT_2];
-#elif defined(SOFT_VIS_OUTPUT) && SHADOW_SOFT_2 < 0
-        return 1.0;
-#else
-        return shadow_lookup(u_shadow_cmp_2, u_shadow_raw_2, u_shadow_moments_2, 2,
-                             SHADOW_FILTER_2, SHADOW_CUBE_2, P, N);
-#endif
-    }
+    if (k == 2) return shadow_slot(u_shadow_cmp_2, u_shadow_raw_2, u_shadow_moments_2, 2,
+                                   SHADOW_FILTER_2, SHADOW_CUBE_2, SHADOW_SOFT_2, P, N);
 #endif
 #if SHADOW_SLOTS > 3
-    if (k == 3) {
-#if defined(READ_SOFT_VIS) && SHADOW_SOFT_3 >= 0
-        return texelFetch(u_soft_vis, ivec2(gl_FragCoord.xy), 0)[SHADOW_SOFT_3];
-#elif defined(SOFT_VIS_OUTPUT) && SHADOW_SOFT_3 < 0
-        return 1.0;
-#else
-        return shadow_lookup(u_shadow_cmp_3, u_shadow_raw_3, u_shadow_moments_3, 3,
-                             SHADOW_FILTER_3, SHADOW_CUBE_3, P, N);
-#endif
-    }
+    if (k == 3) return shadow_slot(u_shadow_cmp_3, u_shadow_raw_3, u_shadow_moments_3, 3,
+                                   SHADOW_FILTER_3, SHADOW_CUBE_3, SHADOW_SOFT_3, P, N);
 #endif
     return 1.0;
 }

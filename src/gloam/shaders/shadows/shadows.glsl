@@ -16,11 +16,11 @@
 // filter kernel is wider than a pixel or two: a 2x2 average would widen a
 // narrow penumbra and show its blocks.
 //
-// u_light_soft[i]: 0 a deterministic filter; 1 a stochastic one, quad-averaged
-// here; 2 a stochastic one filtered in screen space (techniques/shadows/
-// filtered.py): the pre-pass (SOFT_VIS_OUTPUT) computes it as 1 does and writes
-// it with the kernel's size in pixels (g_light_px); the passes after it
-// (USE_SOFT_VIS) read the filtered value (shadow_map.glsl, SHADOW_SOFT_k).
+// A light filtered in screen space (techniques/shadows/filtered.py) is computed
+// here in the filter's pre-pass (SOFT_VIS_OUTPUT), which writes it with its
+// kernel's size in pixels (g_light_px); the passes after it (USE_SOFT_VIS) read
+// the filtered value instead (shadow_map.glsl, SHADOW_SOFT_k), with no kernel
+// (g_filter_world 0), so no quad average.
 #ifdef USE_SHADOW_MAPS
 #include "shadows/shadow_map.glsl"
 #endif
@@ -30,7 +30,7 @@
 
 #extension GL_ARB_derivative_control : enable
 uniform int u_light_shadow_slot[NUM_LIGHTS];
-uniform int u_light_soft[NUM_LIGHTS];   // see above
+uniform int u_light_soft[NUM_LIGHTS];   // 1: a stochastic filter (quad-averaged)
 float g_light_vis[NUM_LIGHTS];
 float g_light_px[NUM_LIGHTS];   // the filter kernel's radius in pixels
 
@@ -70,7 +70,6 @@ void shadow_surface(Surface s, vec3 P) {
     float pixel = 1e30;
 #endif
     for (int i = 0; i < NUM_LIGHTS; ++i) {
-        int soft = u_light_soft[i];
         g_light_px[i] = 0.0;
 #ifdef USE_SHADOW_MAPS
         g_filter_world = 0.0;
@@ -85,7 +84,7 @@ void shadow_surface(Surface s, vec3 P) {
 #else
         float wide = 0.0;
 #endif
-        g_light_vis[i] = soft >= 1 ? mix(v, q, wide) : v;
+        g_light_vis[i] = u_light_soft[i] == 1 ? mix(v, q, wide) : v;
     }
 }
 

@@ -30,8 +30,9 @@ class ShadowFrame:
     slots: list = field(default_factory=list)  # (light index, ShadowMap) per buffer slot
     screen: ScreenState = field(default_factory=ScreenState)
     codes: bytes = b""
-    soft: bytes = b""  # per non-ambient light: 1 stochastic filter, 2 filtered in screen space
+    soft: bytes = b""  # per non-ambient light: 1 when its filter is stochastic
     filtered: list = field(default_factory=list)  # light indices (lights.glsl) filtered
+    soft_defines: dict = field(default_factory=dict)  # SHADOW_SOFT_k: slot k's channel or -1
     soft_texture: object = None  # their filtered visibility (filtered.SoftFilter)
 
 
@@ -77,12 +78,14 @@ class ShadowsFeature(Feature):
         )
         # the camera's view: up to MAX_FILTERED of them filtered in screen space
         denoised = [i for i, m in slots if i in soft_lights and denoise(m.shadow)]
-        filtered = [lit.index(i) for i in denoised[:MAX_FILTERED]]
-        soft = np.array(
-            [2 if n in filtered else int(i in soft_lights)
-             for n, i in enumerate(lit)], "i4",
-        ).tobytes()  # fmt: skip
-        st = frame.data[self.name] = ShadowFrame(slots, screen, codes, soft, filtered)
+        denoised = denoised[:MAX_FILTERED]
+        filtered = [lit.index(i) for i in denoised]
+        soft = np.array([int(i in soft_lights) for i in lit], "i4").tobytes()
+        channels = {
+            f"SHADOW_SOFT_{k}": denoised.index(i) if i in denoised else -1
+            for k, (i, _m) in enumerate(slots)
+        }
+        st = frame.data[self.name] = ShadowFrame(slots, screen, codes, soft, filtered, channels)
         if filtered:
             st.soft_texture = self.filter.update(frame, filtered)
 
@@ -96,10 +99,7 @@ class ShadowsFeature(Feature):
         plugs: list[Plug] = []
         if st.slots:
             defines.update(self.maps.defines(st.slots, capture=frame.depth > 0))
-            lit = [i for i, light in enumerate(frame.scene.lights) if light.type != "ambient"]
-            for k, (i, _m) in enumerate(st.slots):
-                n = lit.index(i)
-                defines[f"SHADOW_SOFT_{k}"] = st.filtered.index(n) if n in st.filtered else -1
+            defines.update(st.soft_defines)
             if pass_name != "volumetric":
                 plugs.append(Plug("vertex", "shadows/shadow_map_vertex.glsl", "shadow_vertex"))
         if st.screen.channels and pass_name != "volumetric":
