@@ -36,15 +36,16 @@ def test_denoise_removes_grain_against_the_reference(pcss_pairs):
 
 
 def _silhouette_scene(denoise: bool) -> gloam.Scene:
-    """A lit box top floating over the umbra it casts, seen from the side: in the
-    image the top face (visibility 1) borders the shadowed ground."""
+    """A box resting on the ground, seen from above and in front, lit from behind
+    the camera: beyond the top face's far edge the image shows the ground in
+    the box's umbra, so the lit top (visibility 1) borders the umbra (0)."""
     return gloam.scene_from_dict({
         "render": {"width": 160, "height": 120, "samples": 1},
-        "camera": {"position": [0, 3.2, 4.5], "target": [0, 0.6, 0], "fov": 45},
-        "lights": [{"type": "directional", "direction": [0, -1, 0.001], "angle": 4,
+        "camera": {"position": [0, 5.0, 2.5], "target": [0, 0.5, -0.6], "fov": 45},
+        "lights": [{"type": "directional", "direction": [0, -1, -1.2], "angle": 5,
                     "shadow": {"filter": "pcss", "denoise": denoise}}],
         "objects": [{"name": "ground", "mesh": "plane", "size": 20},
-                    {"name": "box", "mesh": "cube", "size": 1.2, "position": [0, 1.2, 0]}],
+                    {"name": "box", "mesh": "cube", "size": 1.2, "position": [0, 0.6, 0]}],
     }, source="<silhouette>")  # fmt: skip
 
 
@@ -54,11 +55,15 @@ def test_denoise_does_not_cross_silhouettes(renderer):
         aov = renderer.render_aovs(s, ["visibility", "normal", "position", "id"])
         vis, nrm, pos = aov["visibility0"], aov["normal"], aov["position"]
         top = (aov["id"] == 2) & (nrm[..., 1] > 0.99)  # the box's lit top face
-        ground = (aov["id"] == 1) & (np.abs(np.nan_to_num(pos[..., 0])) < 0.4) & (
-            np.abs(np.nan_to_num(pos[..., 2])) < 0.4)  # fmt: skip
-        assert top.sum() > 200 and ground.sum() > 50
-        assert vis[top].min() > 0.99, denoise  # nothing of the umbra behind leaks onto it
-        assert vis[ground].max() < 0.02, denoise  # nor the top's light into the umbra
+        z = np.nan_to_num(pos[..., 2])
+        umbra = (aov["id"] == 1) & (np.abs(np.nan_to_num(pos[..., 0])) < 0.45) & (
+            z < -0.7) & (z > -1.9)  # fmt: skip
+        # the two meet in the image: umbra pixels right above the top face's far edge
+        rows = np.nonzero(top.any(1))[0]
+        assert top.sum() > 200 and umbra.sum() > 50
+        assert umbra[rows.min() - 3 : rows.min()].any(), "the umbra borders the top"
+        assert vis[top].min() > 0.99, denoise  # nothing of the umbra leaks onto it
+        assert vis[umbra].max() < 0.02, denoise  # nor the top's light into the umbra
 
 
 def test_filtered_and_raw_images_agree_outside_penumbrae(renderer):
@@ -74,7 +79,7 @@ def test_filtered_and_raw_images_agree_outside_penumbrae(renderer):
 
 def test_every_shadow_slot_filtered_with_msaa(renderer):
     """Four PCSS lights (every shadow-buffer slot): four channels, each light its
-    own shadow, and an MSAA frame reads the one-sample filter."""
+    own shadow, and an MSAA frame reads the one-sample filter once for all."""
     lights = [{"type": "point", "position": [2 * np.cos(k), 3, 2 * np.sin(k)], "radius": 0.2,
                "intensity": 3, "shadow": {"filter": "pcss", "size": 256}}
               for k in range(4)]  # fmt: skip
@@ -85,12 +90,19 @@ def test_every_shadow_slot_filtered_with_msaa(renderer):
         "objects": [{"mesh": "plane", "size": 10}, {"mesh": "sphere", "position": [0, 0.6, 0]}],
     })  # fmt: skip
     vis = renderer.render_aovs(s, ["visibility"])
+    raw_scene = s.model_copy(deep=True)
+    for light in raw_scene.lights:
+        light.shadow = light.shadow.model_copy(update={"denoise": False})
+    raw = renderer.render_aovs(raw_scene, ["visibility"])
     assert len(vis) == 4
-    mins = [np.unravel_index(np.argmin(vis[f"visibility{k}"]), (64, 96)) for k in range(4)]
     for k in range(4):
         v = vis[f"visibility{k}"]
         assert v.min() < 0.2 and v.max() > 0.99, k  # each light shadows
-    assert len(set(mins)) == 4  # in four different places: no channel mixed up
+        # its own light's shadow, not another channel's: close to the unfiltered one,
+        # far from every other light's
+        own = np.abs(v - raw[f"visibility{k}"]).mean()
+        others = [np.abs(v - raw[f"visibility{j}"]).mean() for j in range(4) if j != k]
+        assert own < 0.02 and own < 0.3 * min(others), (k, own, others)
     before = renderer.stats["soft_filter_passes"]
     assert renderer.render(s).shape == (64, 96, 3)
     assert renderer.stats["soft_filter_passes"] == before + 1  # one filter for all four
