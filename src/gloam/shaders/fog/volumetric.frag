@@ -12,7 +12,6 @@
 #include "lighting/lights.glsl"
 #ifdef USE_SHADOW_MAPS
 #include "shadows/shadow_map.glsl"
-uniform int u_light_shadow_slot[NUM_LIGHTS];
 #endif
 uniform sampler2D u_vol_dist;
 uniform vec4 u_vol_params;    // sigma_t (density), albedo, anisotropy g, steps
@@ -41,14 +40,13 @@ void main() {
     // interleaved gradient noise, shifted by the seed: one offset per pixel
     vec2 q = gl_FragCoord.xy + u_vol_seed;
     float jitter = fract(52.9829189 * fract(dot(q, vec2(0.06711056, 0.00583715))));
-#if defined(USE_SHADOW_MAPS) && NUM_LIGHTS > 0
-    // light-clip coordinates are affine along the ray: c(t) = c0 + t cd
-    vec4 c0[NUM_LIGHTS];
-    vec4 cd[NUM_LIGHTS];
-    for (int i = 0; i < NUM_LIGHTS; ++i) {
-        int k = max(u_light_shadow_slot[i], 0);
-        c0[i] = u_shadow_matrix[CUBE_VIEWS * k] * vec4(origin, 1.0);
-        cd[i] = u_shadow_matrix[CUBE_VIEWS * k] * vec4(dir, 0.0);
+#ifdef USE_SHADOW_MAPS
+    // light-clip coordinates are affine along the ray: c(t) = c0 + t cd, per slot
+    vec4 c0[SHADOW_SLOTS];
+    vec4 cd[SHADOW_SLOTS];
+    for (int k = 0; k < SHADOW_SLOTS; ++k) {
+        c0[k] = u_shadow_matrix[CUBE_VIEWS * k] * vec4(origin, 1.0);
+        cd[k] = u_shadow_matrix[CUBE_VIEWS * k] * vec4(dir, 0.0);
     }
 #endif
     vec3 L = vec3(0.0);
@@ -58,15 +56,15 @@ void main() {
         vec3 P = origin + dir * t;
         vec3 S = 0.25 * u_ambient;
 #if NUM_LIGHTS > 0
+        float vis[NUM_LIGHTS];
+        for (int i = 0; i < NUM_LIGHTS; ++i) vis[i] = 1.0;
+#ifdef USE_SHADOW_MAPS
+        shadow_march_slots(P, t, c0, cd, vis);
+#endif
         for (int i = 0; i < NUM_LIGHTS; ++i) {
             vec3 Ld;
             vec3 E = light_incident(i, P, Ld);
-            float vis = 1.0;
-#ifdef USE_SHADOW_MAPS
-            int k = u_light_shadow_slot[i];
-            if (k >= 0) vis = shadow_map_visibility_march(k, P, c0[i] + t * cd[i]);
-#endif
-            S += (PI * henyey_greenstein(dot(dir, Ld), g) * vis) * E;
+            S += (PI * henyey_greenstein(dot(dir, Ld), g) * vis[i]) * E;
         }
 #endif
         L += T * sigma_s * through * S;

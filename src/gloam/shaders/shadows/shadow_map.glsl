@@ -57,6 +57,7 @@
 #ifndef SHADOW_SOFT_3
 #define SHADOW_SOFT_3 -1
 #endif
+// SHADOW_LIGHT_k: the index (lights.glsl) of slot k's light.
 #if defined(USE_SOFT_VIS) && !defined(SOFT_VIS_OUTPUT)
 #define READ_SOFT_VIS
 uniform sampler2D u_soft_vis;   // the filtered visibility, channel SHADOW_SOFT_k
@@ -307,25 +308,38 @@ float shadow_slot(sampler2DShadow cmp, sampler2D raw, sampler2D mom, int k, int 
     return shadow_lookup(cmp, raw, mom, k, kind, cube, P, N);
 }
 
-float shadow_map_visibility(int k, vec3 P, vec3 N) {
+// Every slot's visibility, handed to slot_result(i, v, pixel) (shadows.glsl)
+// for its light i = SHADOW_LIGHT_k (the light's index in lights.glsl). The slots
+// are literal, not a runtime index: llvmpipe runs every branch, so a loop over
+// lights that picked its slot at run time would run every slot's lookup for
+// every light.
+#ifndef SHADOW_FROM_WORLD
+void slot_result(int i, float v, float pixel);
+
+void shadow_map_slots(vec3 P, vec3 N, float pixel) {
+    g_pixel_world = pixel;
 #if SHADOW_SLOTS > 0
-    if (k == 0) return shadow_slot(u_shadow_cmp_0, u_shadow_raw_0, u_shadow_moments_0, 0,
-                                   SHADOW_FILTER_0, SHADOW_CUBE_0, SHADOW_SOFT_0, P, N);
+    g_filter_world = 0.0;
+    slot_result(SHADOW_LIGHT_0, shadow_slot(u_shadow_cmp_0, u_shadow_raw_0, u_shadow_moments_0, 0,
+                SHADOW_FILTER_0, SHADOW_CUBE_0, SHADOW_SOFT_0, P, N), pixel);
 #endif
 #if SHADOW_SLOTS > 1
-    if (k == 1) return shadow_slot(u_shadow_cmp_1, u_shadow_raw_1, u_shadow_moments_1, 1,
-                                   SHADOW_FILTER_1, SHADOW_CUBE_1, SHADOW_SOFT_1, P, N);
+    g_filter_world = 0.0;
+    slot_result(SHADOW_LIGHT_1, shadow_slot(u_shadow_cmp_1, u_shadow_raw_1, u_shadow_moments_1, 1,
+                SHADOW_FILTER_1, SHADOW_CUBE_1, SHADOW_SOFT_1, P, N), pixel);
 #endif
 #if SHADOW_SLOTS > 2
-    if (k == 2) return shadow_slot(u_shadow_cmp_2, u_shadow_raw_2, u_shadow_moments_2, 2,
-                                   SHADOW_FILTER_2, SHADOW_CUBE_2, SHADOW_SOFT_2, P, N);
+    g_filter_world = 0.0;
+    slot_result(SHADOW_LIGHT_2, shadow_slot(u_shadow_cmp_2, u_shadow_raw_2, u_shadow_moments_2, 2,
+                SHADOW_FILTER_2, SHADOW_CUBE_2, SHADOW_SOFT_2, P, N), pixel);
 #endif
 #if SHADOW_SLOTS > 3
-    if (k == 3) return shadow_slot(u_shadow_cmp_3, u_shadow_raw_3, u_shadow_moments_3, 3,
-                                   SHADOW_FILTER_3, SHADOW_CUBE_3, SHADOW_SOFT_3, P, N);
+    g_filter_world = 0.0;
+    slot_result(SHADOW_LIGHT_3, shadow_slot(u_shadow_cmp_3, u_shadow_raw_3, u_shadow_moments_3, 3,
+                SHADOW_FILTER_3, SHADOW_CUBE_3, SHADOW_SOFT_3, P, N), pixel);
 #endif
-    return 1.0;
 }
+#endif
 
 // The volumetric march's lookup (volumetric.frag, compiled with
 // SHADOW_FROM_WORLD): slot k's visibility at a point P of the medium, no normal
@@ -349,18 +363,23 @@ float shadow_march_lookup(sampler2D raw, int k, int cube, vec3 P, vec4 c) {
     return textureLod(raw, tile.xy + uv * tile.zw, 0.0).r >= depth ? 1.0 : 0.0;
 }
 
-float shadow_map_visibility_march(int k, vec3 P, vec4 c) {
+// The march's visibility of every slot's light at P (the ray at t; c0 + t cd its
+// light-clip coordinate per slot) into vis[SHADOW_LIGHT_k]; literal slots, as
+// in shadow_map_slots.
+#ifdef SHADOW_FROM_WORLD
+void shadow_march_slots(vec3 P, float t, vec4 c0[SHADOW_SLOTS], vec4 cd[SHADOW_SLOTS],
+                        inout float vis[NUM_LIGHTS]) {
 #if SHADOW_SLOTS > 0
-    if (k == 0) return shadow_march_lookup(u_shadow_raw_0, 0, SHADOW_CUBE_0, P, c);
+    vis[SHADOW_LIGHT_0] = shadow_march_lookup(u_shadow_raw_0, 0, SHADOW_CUBE_0, P, c0[0] + t * cd[0]);
 #endif
 #if SHADOW_SLOTS > 1
-    if (k == 1) return shadow_march_lookup(u_shadow_raw_1, 1, SHADOW_CUBE_1, P, c);
+    vis[SHADOW_LIGHT_1] = shadow_march_lookup(u_shadow_raw_1, 1, SHADOW_CUBE_1, P, c0[1] + t * cd[1]);
 #endif
 #if SHADOW_SLOTS > 2
-    if (k == 2) return shadow_march_lookup(u_shadow_raw_2, 2, SHADOW_CUBE_2, P, c);
+    vis[SHADOW_LIGHT_2] = shadow_march_lookup(u_shadow_raw_2, 2, SHADOW_CUBE_2, P, c0[2] + t * cd[2]);
 #endif
 #if SHADOW_SLOTS > 3
-    if (k == 3) return shadow_march_lookup(u_shadow_raw_3, 3, SHADOW_CUBE_3, P, c);
+    vis[SHADOW_LIGHT_3] = shadow_march_lookup(u_shadow_raw_3, 3, SHADOW_CUBE_3, P, c0[3] + t * cd[3]);
 #endif
-    return 1.0;
 }
+#endif

@@ -1,7 +1,8 @@
 // shadows/shadows.glsl -- the `visibility` plug: light_visibility(i, P, N), the
 // visibility of light i from P in [0, 1]. N is the interpolated geometric normal
 // (world, not normalized: the shadow buffer's normal offset divides by its length).
-//   u_light_shadow_slot[i] >= 0: shadow-buffer slot (shadows/shadow_map.glsl)
+//   u_light_shadow_slot[i] >= 0: shadow-buffer slot (shadows/shadow_map.glsl; the
+//       lookups run per literal slot, for light SHADOW_LIGHT_k: shadow_map_slots)
 //   u_light_shadow_slot[i] <= SHADOW_SLOT_SCREEN: screen visibility channel
 //       SHADOW_SLOT_SCREEN - slot (planar or ray-traced: shadows/screen_visibility.glsl)
 //   u_light_shadow_slot[i] == SHADOW_SLOT_NONE: no shadow
@@ -50,18 +51,18 @@ float quad_average(float v) {
 #endif
 }
 
-float light_visibility_raw(int i, vec3 P, vec3 N) {
-    int k = u_light_shadow_slot[i];
-    if (k == SHADOW_SLOT_NONE || !object_flag(OBJECT_RECEIVE_SHADOWS)) return 1.0;
-#ifdef USE_SCREEN_VISIBILITY
-    if (k <= SHADOW_SLOT_SCREEN) return screen_visibility(SHADOW_SLOT_SCREEN - k);
-#endif
+// light i's visibility v from its shadow buffer, with the quad average where its
+// kernel (g_filter_world) is wider than a pixel or two (u_light_soft: stochastic
+// filters only); called for every slot by shadow_map_slots (shadow_map.glsl)
 #ifdef USE_SHADOW_MAPS
-    return shadow_map_visibility(k, P, N);
-#else
-    return 1.0;
-#endif
+void slot_result(int i, float v, float pixel) {
+    float q = quad_average(v);   // every pixel of the quad runs it: uniform
+    float ratio = g_filter_world / max(pixel, 1e-20);
+    float wide = clamp((ratio - 1.5) * 0.5, 0.0, 1.0);
+    g_light_px[i] = ratio;
+    if (object_flag(OBJECT_RECEIVE_SHADOWS)) g_light_vis[i] = u_light_soft[i] == 1 ? mix(v, q, wide) : v;
 }
+#endif
 
 void shadow_surface(Surface s, vec3 P) {
 #ifdef GL_ARB_derivative_control
@@ -69,23 +70,18 @@ void shadow_surface(Surface s, vec3 P) {
 #else
     float pixel = 1e30;
 #endif
+    bool receive = object_flag(OBJECT_RECEIVE_SHADOWS);
     for (int i = 0; i < NUM_LIGHTS; ++i) {
+        g_light_vis[i] = 1.0;
         g_light_px[i] = 0.0;
-#ifdef USE_SHADOW_MAPS
-        g_filter_world = 0.0;
-        g_pixel_world = pixel;
+#ifdef USE_SCREEN_VISIBILITY
+        int k = u_light_shadow_slot[i];
+        if (receive && k <= SHADOW_SLOT_SCREEN) g_light_vis[i] = screen_visibility(SHADOW_SLOT_SCREEN - k);
 #endif
-        float v = light_visibility_raw(i, P, s.geometric);
-        float q = quad_average(v);   // every pixel of the quad runs it: uniform
-#ifdef USE_SHADOW_MAPS
-        float ratio = g_filter_world / max(pixel, 1e-20);
-        float wide = clamp((ratio - 1.5) * 0.5, 0.0, 1.0);
-        g_light_px[i] = ratio;
-#else
-        float wide = 0.0;
-#endif
-        g_light_vis[i] = u_light_soft[i] == 1 ? mix(v, q, wide) : v;
     }
+#ifdef USE_SHADOW_MAPS
+    shadow_map_slots(P, s.geometric, pixel);
+#endif
 }
 
 float light_visibility(int i, vec3 P, vec3 N) {

@@ -32,7 +32,9 @@ class ShadowFrame:
     codes: bytes = b""
     soft: bytes = b""  # per non-ambient light: 1 when its filter is stochastic
     filtered: list = field(default_factory=list)  # light indices (lights.glsl) filtered
-    soft_defines: dict = field(default_factory=dict)  # SHADOW_SOFT_k: slot k's channel or -1
+    #: per slot k: SHADOW_LIGHT_k (its light's index in lights.glsl), SHADOW_SOFT_k
+    #: (its channel in the screen filter, or -1)
+    slot_defines: dict = field(default_factory=dict)
     soft_texture: object = None  # their filtered visibility (filtered.SoftFilter)
 
 
@@ -81,11 +83,12 @@ class ShadowsFeature(Feature):
         denoised = denoised[:MAX_FILTERED]
         filtered = [lit.index(i) for i in denoised]
         soft = np.array([int(i in soft_lights) for i in lit], "i4").tobytes()
-        channels = {
-            f"SHADOW_SOFT_{k}": denoised.index(i) if i in denoised else -1
-            for k, (i, _m) in enumerate(slots)
-        }
-        st = frame.data[self.name] = ShadowFrame(slots, screen, codes, soft, filtered, channels)
+        slot_defines = {}
+        for k, (i, _m) in enumerate(slots):
+            slot_defines[f"SHADOW_LIGHT_{k}"] = lit.index(i)
+            slot_defines[f"SHADOW_SOFT_{k}"] = denoised.index(i) if i in denoised else -1
+        st = ShadowFrame(slots, screen, codes, soft, filtered, slot_defines)
+        frame.data[self.name] = st
         if filtered:
             st.soft_texture = self.filter.update(frame, filtered)
 
@@ -99,7 +102,7 @@ class ShadowsFeature(Feature):
         plugs: list[Plug] = []
         if st.slots:
             defines.update(self.maps.defines(st.slots, capture=frame.depth > 0))
-            defines.update(st.soft_defines)
+            defines.update(st.slot_defines)
             if pass_name != "volumetric":
                 plugs.append(Plug("vertex", "shadows/shadow_map_vertex.glsl", "shadow_vertex"))
         if st.screen.channels and pass_name != "volumetric":
