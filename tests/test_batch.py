@@ -59,7 +59,7 @@ type = "spot"
 position = [-2, 4, 2]
 target = [0, 0, 0]
 intensity = 40
-radius = 0.2
+radius = 0.5
 shadow = { filter = "hard", size = 256 }
 [[objects]]
 name = "floor"

@@ -127,6 +127,10 @@ float tap_jitter(float r) {
     return clamp(r / g_pixel_world * (4.0 / 3.0) - 1.0, 0.0, 1.0);
 }
 
+// the golden angle's rotation: tap t + 1's direction is GOLDEN_TURN * tap t's (no
+// sin/cos per tap, which llvmpipe pays dearly for)
+const mat2 GOLDEN_TURN = mat2(-0.73736888, 0.67549029, -0.67549029, -0.73736888);
+
 // Interleaved gradient noise (Jimenez 2014): a per-pixel rotation of the disk.
 // u_noise_offset: shifts the per-pixel noise (0 in frames; benchmarks/soft_expectation.py
 // averages renders over many offsets to measure a filter's expected value)
@@ -206,19 +210,24 @@ float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int t
     vec2 texel = 1.0 / vec2(textureSize(cmp, 0));
     float a = 6.2831853 * shadow_noise() * jitter;
     float j = mix(0.5, shadow_noise2(), jitter);
+    // taps in proportion to the kernel's area on screen, all of them from a radius
+    // of half a pixel up: a kernel well inside a pixel needs a few bilinear
+    // compares (fewer from larger radii show in one-pixel penumbrae: measured)
+    float px = g_filter_world / g_pixel_world;
+    int n = clamp(int(ceil(float(taps) * px * px * 4.0)), min(4, taps), taps);
     float sum = 0.0;
-    for (int t = 0; t < taps; ++t) {
+    vec2 dir = vec2(cos(a), sin(a));
+    for (int t = 0; t < n; ++t) {
         // tap t is uniform over the ring sqrt(t/n) .. sqrt((t+1)/n) at an angle
         // turned by the golden angle: over the pixels' jitter (j) and rotation
         // (a) the taps cover the whole disc evenly, so the expected value is the
         // disc's exact average (a Poisson set's outer rim is never reached)
-        float rho = sqrt((float(t) + j) / float(taps));
-        float ang = a + 2.39996323 * float(t);
-        vec2 o = rho * vec2(cos(ang), sin(ang));
-        vec2 uv = clamp_tile(sc.uv + o * radius_texels * texel, sc.tile, texel);
+        float rho = sqrt((float(t) + j) / float(n));
+        vec2 uv = clamp_tile(sc.uv + dir * (rho * radius_texels) * texel, sc.tile, texel);
         sum += texture(cmp, vec3(uv, sc.depth));
+        dir = GOLDEN_TURN * dir;
     }
-    return sum / float(taps);
+    return sum / float(n);
 }
 
 // Light size as seen from the shadow map, for PCSS (u_shadow_size.y):
@@ -245,11 +254,11 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, int k, ShadowCoord sc, int
     float a0 = 6.2831853 * shadow_noise();
     float wsum = 0.0;
     float zsum = 0.0;
+    vec2 dir = vec2(cos(a0), sin(a0));
+    float grow = pow(ratio, 1.0 / float(taps));   // radius ratio of successive taps
+    float rho = rmin * sqrt(grow);                 // tap t at rmin * ratio^((t + 0.5) / taps)
     for (int t = 0; t < taps; ++t) {
-        float u = (float(t) + 0.5) / float(taps);
-        float rho = rmin * pow(ratio, u);
-        float ang = a0 + 2.39996323 * float(t);
-        vec2 uv = clamp_tile(sc.uv + rho * vec2(cos(ang), sin(ang)), sc.tile, texel);
+        vec2 uv = clamp_tile(sc.uv + rho * dir, sc.tile, texel);
         float d = textureLod(raw, uv, 0.0).r;
         float zt = linear_depth(k, d);
         float cone = (persp ? size * (zr - zt) / (zr * zt) : size * (zr - zt)) * sc.tile.z;
@@ -259,6 +268,8 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, int k, ShadowCoord sc, int
             wsum += wt;
             zsum += wt * zt;
         }
+        rho *= grow;
+        dir = GOLDEN_TURN * dir;
     }
     if (wsum == 0.0) return 1.0;
     float zb = zsum / wsum;
