@@ -319,35 +319,40 @@ float shadow_slot(sampler2DShadow cmp, sampler2D raw, sampler2D mom, int k, int 
     return shadow_lookup(cmp, raw, mom, k, kind, cube, P, N);
 }
 
-// Every slot's visibility, handed to slot_result(i, v, pixel) (shadows.glsl)
+// Every slot's visibility, handed to slot_result(i, v, pixel, stochastic) (shadows.glsl)
 // for its light i = SHADOW_LIGHT_k (the light's index in lights.glsl). The slots
 // are literal, not a runtime index: llvmpipe runs every branch, so a loop over
 // lights that picked its slot at run time would run every slot's lookup for
 // every light.
 #ifndef SHADOW_FROM_WORLD
-void slot_result(int i, float v, float pixel);
+void slot_result(int i, float v, float pixel, bool stochastic);
+#define STOCHASTIC(kind) ((kind) == FILTER_PCF || (kind) == FILTER_PCSS)
 
 void shadow_map_slots(vec3 P, vec3 N, float pixel) {
     g_pixel_world = pixel;
 #if SHADOW_SLOTS > 0
     g_filter_world = 0.0;
     slot_result(SHADOW_LIGHT_0, shadow_slot(u_shadow_cmp_0, u_shadow_raw_0, u_shadow_moments_0, 0,
-                SHADOW_FILTER_0, SHADOW_CUBE_0, SHADOW_SOFT_0, P, N), pixel);
+                SHADOW_FILTER_0, SHADOW_CUBE_0, SHADOW_SOFT_0, P, N), pixel,
+                STOCHASTIC(SHADOW_FILTER_0));
 #endif
 #if SHADOW_SLOTS > 1
     g_filter_world = 0.0;
     slot_result(SHADOW_LIGHT_1, shadow_slot(u_shadow_cmp_1, u_shadow_raw_1, u_shadow_moments_1, 1,
-                SHADOW_FILTER_1, SHADOW_CUBE_1, SHADOW_SOFT_1, P, N), pixel);
+                SHADOW_FILTER_1, SHADOW_CUBE_1, SHADOW_SOFT_1, P, N), pixel,
+                STOCHASTIC(SHADOW_FILTER_1));
 #endif
 #if SHADOW_SLOTS > 2
     g_filter_world = 0.0;
     slot_result(SHADOW_LIGHT_2, shadow_slot(u_shadow_cmp_2, u_shadow_raw_2, u_shadow_moments_2, 2,
-                SHADOW_FILTER_2, SHADOW_CUBE_2, SHADOW_SOFT_2, P, N), pixel);
+                SHADOW_FILTER_2, SHADOW_CUBE_2, SHADOW_SOFT_2, P, N), pixel,
+                STOCHASTIC(SHADOW_FILTER_2));
 #endif
 #if SHADOW_SLOTS > 3
     g_filter_world = 0.0;
     slot_result(SHADOW_LIGHT_3, shadow_slot(u_shadow_cmp_3, u_shadow_raw_3, u_shadow_moments_3, 3,
-                SHADOW_FILTER_3, SHADOW_CUBE_3, SHADOW_SOFT_3, P, N), pixel);
+                SHADOW_FILTER_3, SHADOW_CUBE_3, SHADOW_SOFT_3, P, N), pixel,
+                STOCHASTIC(SHADOW_FILTER_3));
 #endif
 }
 #endif

@@ -31,7 +31,6 @@
 
 #extension GL_ARB_derivative_control : enable
 uniform int u_light_shadow_slot[NUM_LIGHTS];
-uniform int u_light_soft[NUM_LIGHTS];   // 1: a stochastic filter (quad-averaged)
 float g_light_vis[NUM_LIGHTS];
 float g_light_px[NUM_LIGHTS];   // the filter kernel's radius in pixels
 
@@ -51,16 +50,20 @@ float quad_average(float v) {
 #endif
 }
 
-// light i's visibility v from its shadow buffer, with the quad average where its
-// kernel (g_filter_world) is wider than a pixel or two (u_light_soft: stochastic
-// filters only); called for every slot by shadow_map_slots (shadow_map.glsl)
+// light i's visibility v from its shadow buffer, with the quad average where
+// its kernel (g_filter_world) is wider than a pixel or two, for a stochastic
+// filter (pcf, pcss: a literal per slot, so other filters carry no derivatives);
+// called for every slot by shadow_map_slots (shadow_map.glsl)
 #ifdef USE_SHADOW_MAPS
-void slot_result(int i, float v, float pixel) {
-    float q = quad_average(v);   // every pixel of the quad runs it: uniform
-    float ratio = g_filter_world / max(pixel, 1e-20);
-    float wide = clamp((ratio - 1.5) * 0.5, 0.0, 1.0);
-    g_light_px[i] = ratio;
-    if (object_flag(OBJECT_RECEIVE_SHADOWS)) g_light_vis[i] = u_light_soft[i] == 1 ? mix(v, q, wide) : v;
+void slot_result(int i, float v, float pixel, bool stochastic) {
+    if (stochastic) {   // compile-time
+        float q = quad_average(v);   // every pixel of the quad runs it: uniform
+        float ratio = g_filter_world / max(pixel, 1e-20);
+        float wide = clamp((ratio - 1.5) * 0.5, 0.0, 1.0);
+        g_light_px[i] = ratio;
+        v = mix(v, q, wide);
+    }
+    if (object_flag(OBJECT_RECEIVE_SHADOWS)) g_light_vis[i] = v;
 }
 #endif
 

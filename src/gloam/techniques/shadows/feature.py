@@ -30,7 +30,6 @@ class ShadowFrame:
     slots: list = field(default_factory=list)  # (light index, ShadowMap) per buffer slot
     screen: ScreenState = field(default_factory=ScreenState)
     codes: bytes = b""
-    soft: bytes = b""  # per non-ambient light: 1 when its filter is stochastic
     filtered: list = field(default_factory=list)  # light indices (lights.glsl) filtered
     #: per slot k: SHADOW_LIGHT_k (its light's index in lights.glsl), SHADOW_SOFT_k
     #: (its channel in the screen filter, or -1)
@@ -72,22 +71,17 @@ class ShadowsFeature(Feature):
         code.update({c.light_index: SHADOW_SLOT_SCREEN - c.channel for c in screen.channels})
         lit = [i for i, light in enumerate(frame.scene.lights) if light.type != "ambient"]
         codes = np.array([code.get(i, SHADOW_SLOT_NONE) for i in lit], "i4").tobytes()
-        # in an environment capture the tap filters look up as hard (maps.defines)
-        soft_lights = (
-            set()
-            if frame.depth > 0
-            else {i for i, m in slots if m.shadow.filter in ("pcf", "pcss")}
-        )
-        # the camera's view: up to MAX_FILTERED of them filtered in screen space
-        denoised = [i for i, m in slots if i in soft_lights and denoise(m.shadow)]
-        denoised = denoised[:MAX_FILTERED]
+        # the camera's view (in a capture pcf and pcss look up as hard: maps.defines):
+        # up to MAX_FILTERED pcf/pcss lights filtered in screen space
+        denoised = [] if frame.depth > 0 else [
+            i for i, m in slots if m.shadow.filter in ("pcf", "pcss") and denoise(m.shadow)
+        ][:MAX_FILTERED]  # fmt: skip
         filtered = [lit.index(i) for i in denoised]
-        soft = np.array([int(i in soft_lights) for i in lit], "i4").tobytes()
         slot_defines = {}
         for k, (i, _m) in enumerate(slots):
             slot_defines[f"SHADOW_LIGHT_{k}"] = lit.index(i)
             slot_defines[f"SHADOW_SOFT_{k}"] = denoised.index(i) if i in denoised else -1
-        st = ShadowFrame(slots, screen, codes, soft, filtered, slot_defines)
+        st = ShadowFrame(slots, screen, codes, filtered, slot_defines)
         frame.data[self.name] = st
         if filtered:
             st.soft_texture = self.filter.update(frame, filtered)
@@ -119,7 +113,6 @@ class ShadowsFeature(Feature):
         if pass_name not in SHADOWED_PASSES or st is None:
             return
         set_uniform(program, "u_light_shadow_slot", st.codes)
-        set_uniform(program, "u_light_soft", st.soft)
         if st.slots:
             for name, value in self.maps.uniforms(st.slots, frame.units).items():
                 set_uniform(program, name, value)
