@@ -206,15 +206,21 @@ vec2 clamp_tile(vec2 uv, vec4 tile, vec2 texel) {
 }
 
 float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int taps,
-                 float jitter) {
+                 float jitter, bool fixed_radius) {
     vec2 texel = 1.0 / vec2(textureSize(cmp, 0));
     float a = 6.2831853 * shadow_noise() * jitter;
     float j = mix(0.5, shadow_noise2(), jitter);
     // taps in proportion to the kernel's area on screen, all of them from a radius
     // of half a pixel up: a kernel well inside a pixel needs a few bilinear
-    // compares (fewer from larger radii show in one-pixel penumbrae: measured)
+    // compares (fewer from larger radii show in one-pixel penumbrae: measured);
+    // and for pcf's fixed kernel, no more than bilinear compares 1.5 texels apart
+    // to cover the disc (each covers 2 x 2 texels): a radius of 2 texels takes 6
+    // (pcss keeps every tap: its small kernels are the contact shadows, which
+    // lose accuracy with fewer: measured on the soft-shadow family)
     float px = g_filter_world / g_pixel_world;
-    int n = clamp(int(ceil(float(taps) * px * px * 4.0)), min(4, taps), taps);
+    float need = float(taps) * px * px * 4.0;
+    if (fixed_radius) need = min(need, 1.3962634 * radius_texels * radius_texels);
+    int n = clamp(int(ceil(need)), min(4, taps), taps);
     float sum = 0.0;
     vec2 dir = vec2(cos(a), sin(a));
     for (int t = 0; t < n; ++t) {
@@ -279,7 +285,7 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, int k, ShadowCoord sc, int
     // 3. PCF of that width
     radius = min(radius, 256.0);
     g_filter_world = radius * u_shadow_texel[k] * (persp ? zr : 1.0);
-    return shadow_pcf(cmp, sc, radius, taps, tap_jitter(g_filter_world));
+    return shadow_pcf(cmp, sc, radius, taps, tap_jitter(g_filter_world), false);
 }
 
 #include "shadows/moments.glsl"
@@ -298,7 +304,7 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, int k, in
     }
     float v = kind == FILTER_HARD ? texture(cmp, vec3(sc.uv, sc.depth))
             : kind == FILTER_PCF ? shadow_pcf(cmp, sc, u_shadow_size[k].x, taps,
-                                              tap_jitter(g_filter_world))
+                                              tap_jitter(g_filter_world), true)
             : kind == FILTER_PCSS ? shadow_pcss(cmp, raw, k, sc, taps)
             : shadow_moments(mom, k, kind, sc);
     return sc.depth >= 1.0 ? 1.0 : v;   // beyond the light's far plane: unshadowed
