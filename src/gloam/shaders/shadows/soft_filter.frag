@@ -5,11 +5,11 @@
 // Each channel m holds one light's visibility, computed with a few turned,
 // jittered taps per pixel: unbiased but grainy. Neighbours on the same surface
 // average that grain away. Weights of the neighbour q at offset o pixels:
-//   Gaussian  exp(-o^2 / (2 sigma_m^2)), sigma_m = min(u_sigma.x * r_m, u_sigma.y),
+//   spread    a biweight of sigma_m (see BIWEIGHT_REACH), sigma_m = min(u_sigma.x * r_m, u_sigma.y),
 //             r_m the light's filter kernel radius in pixels at the centre: a
 //             penumbra's own width scales the blur, so a contact shadow, whose
 //             kernel is a pixel wide, stays sharp;
-//   plane     exp(-(d / (1.5 * pixel))^2), d the distance of q's surface point to
+//   plane     (1 - (d / (3 pixel))^2)^2, d the distance of q's surface point to
 //             the centre's tangent plane, pixel the world size of a pixel there;
 //   normal    max(N_c . N_q, 0)^8.
 // No neighbour on another surface (a caster's silhouette, the background, a
@@ -29,6 +29,10 @@ uniform vec2 u_sigma;
 out vec4 frag_color;
 
 #define SOFT_FILTER_REACH 4
+// the biweight (1 - (o / R)^2)^2, R = 2.65 sigma, has the spread of a Gaussian of
+// sigma: the same kernel without an exp per tap and channel (llvmpipe pays for
+// each)
+#define BIWEIGHT_REACH 2.65
 
 vec3 view_position(ivec2 p, float depth) {
     vec2 ndc = (vec2(p) + 0.5) / u_size * 2.0 - 1.0;
@@ -68,13 +72,16 @@ void main() {
             ivec2 q = clamp(p + side * o * u_axis, ivec2(0), hi);
             vec4 r = max(rc, texelFetch(u_radius, q, 0));
             vec4 sigma = max(min(u_sigma.x * r, vec4(u_sigma.y)), vec4(0.2));
-            vec4 gauss = exp(-0.5 * float(o * o) / (sigma * sigma));
+            vec4 x = float(o) / (BIWEIGHT_REACH * sigma);
+            vec4 gauss = max(1.0 - x * x, 0.0);
+            gauss *= gauss;
             vec4 gq = texelFetch(u_geom, q, 0);
             float d = dot(Nc, view_position(q, gq.x) - Pc) * inv_tol;
             float nn = max(dot(Nc, gq.yzw), 0.0);
             nn *= nn;
             nn *= nn;
-            float w = gq.x > 0.0 ? exp(-d * d) * nn * nn : 0.0;
+            float pw = max(1.0 - 0.25 * d * d, 0.0);
+            float w = gq.x > 0.0 ? pw * pw * nn * nn : 0.0;
             vec4 wv = w * gauss;
             sum += wv * texelFetch(u_vis, q, 0);
             wsum += wv;

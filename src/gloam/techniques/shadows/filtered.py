@@ -10,7 +10,7 @@ up to :data:`MAX_FILTERED` such lights are instead:
    ``SOFT_VIS_OUTPUT``, pass ``"soft_vis"``) into three float targets: the raw
    visibility per channel, the radius of each light's filter kernel in pixels
    (over :data:`RADIUS_RANGE`), and the surface (view depth, view-space normal);
-2. filtered by a separable cross-bilateral Gaussian (``shadows/soft_filter.frag``,
+2. filtered by a separable cross-bilateral biweight (``shadows/soft_filter.frag``,
    along x then y) whose width follows each pixel's kernel radius and whose
    weights drop across depth and normal discontinuities;
 3. read by the forward pass (and the visibility AOV) at its own pixel.
