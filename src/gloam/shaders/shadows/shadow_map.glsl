@@ -22,8 +22,9 @@
 //                      w: 1 perspective, 0 orthographic
 //   u_shadow_texel[k]  world size of one texel at unit distance (perspective) or
 //                      absolute (orthographic); scales the normal offset
-// Per view j = 6k + face: u_shadow_matrix[j] (world -> light clip), u_shadow_tile[j]
-// (atlas uv offset xy and scale zw).
+// Per view j = 6k + face: u_shadow_matrix[j] (world -> light clip); the fragment
+// stages read a one-view slot's (j = 6k) and place a point light's in closed
+// form (cube_ndc).
 // Taps: a golden-angle spiral of n rings (n a uniform), turned and jittered per
 // pixel (shadow_pcf).
 //
@@ -74,7 +75,6 @@ uniform vec4 u_shadow_params[SHADOW_SLOTS];
 uniform vec4 u_shadow_size[SHADOW_SLOTS];
 uniform vec4 u_shadow_light[SHADOW_SLOTS];
 uniform mat4 u_shadow_matrix[SHADOW_MAX_VIEWS];
-uniform vec4 u_shadow_tile[SHADOW_MAX_VIEWS];
 uniform vec4 u_shadow_moment[SHADOW_SLOTS];
 uniform sampler2DShadow u_shadow_cmp_0;
 uniform sampler2D u_shadow_raw_0;
@@ -163,12 +163,34 @@ float linear_depth(int k, float d) {
 // The light-clip position of P after the normal offset
 //   Po = P + N * normal_bias * texel(P) * max(sin(theta), 0.2)
 // (texel(P): world size of a shadow-map texel at P; theta: angle between N and L).
-// the point light's atlas view that sees direction d (major axis)
-int cube_face(vec3 d) {
-    vec3 a = abs(d);
-    if (a.x >= a.y && a.x >= a.z) return d.x > 0.0 ? 0 : 1;
-    if (a.y >= a.z) return d.y > 0.0 ? 2 : 3;
-    return d.z > 0.0 ? 4 : 5;
+// A point light's view of D = P - light: the atlas face that sees it (the major
+// axis) and P's normalized device coordinates there (w = 1), in closed form. The
+// faces follow GL's cube-map conventions (CUBE_FACES in maps.py: +x, -x, +y, -y,
+// +z, -z, face f at tile (f % 3, f / 3) of the 3 x 2 atlas) and a 90-degree
+// perspective with the slot's near and far; the same as u_shadow_matrix[6k + f],
+// without fetching a matrix per fragment (a gather of 16 floats on llvmpipe).
+vec4 cube_ndc(int k, vec3 D, out vec4 tile) {
+    vec3 a = abs(D);
+    int face;
+    float ma;
+    vec2 st;
+    if (a.x >= a.y && a.x >= a.z) {
+        face = D.x > 0.0 ? 0 : 1;
+        ma = a.x;
+        st = vec2(D.x > 0.0 ? -D.z : D.z, -D.y);
+    } else if (a.y >= a.z) {
+        face = D.y > 0.0 ? 2 : 3;
+        ma = a.y;
+        st = vec2(D.x, D.y > 0.0 ? D.z : -D.z);
+    } else {
+        face = D.z > 0.0 ? 4 : 5;
+        ma = a.z;
+        st = vec2(D.z > 0.0 ? D.x : -D.x, -D.y);
+    }
+    float n = u_shadow_size[k].z;
+    float f = u_shadow_size[k].w;
+    tile = vec4(float(face % 3) / 3.0, float(face / 3) / 2.0, 1.0 / 3.0, 0.5);
+    return vec4(st / ma, (f + n) / (f - n) - 2.0 * f * n / ((f - n) * ma), 1.0);
 }
 
 ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized) {
@@ -181,19 +203,16 @@ ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized) {
     float sin_t = sqrt(max(1.0 - ndl * ndl, 0.0));
     float offset = u_shadow_params[k].y * u_shadow_texel[k] * dist * max(sin_t, 0.2);
     vec4 c;
-    int j = CUBE_VIEWS * k;
+    ShadowCoord sc;
+    sc.tile = vec4(0.0, 0.0, 1.0, 1.0);
     if (cube == 1) {
-        vec3 Po = P + N * offset;
-        j += cube_face(Po - light.xyz);
-        c = u_shadow_matrix[j] * vec4(Po, 1.0);
+        c = cube_ndc(k, P + N * offset - light.xyz, sc.tile);
     } else {
 #ifndef SHADOW_FROM_WORLD
         c = v_shadow[k] + (offset / n_len) * v_shadow_n[k];
 #endif
     }
     c.xyz /= c.w;
-    ShadowCoord sc;
-    sc.tile = cube == 1 ? u_shadow_tile[j] : vec4(0.0, 0.0, 1.0, 1.0);
     sc.uv = sc.tile.xy + (c.xy * 0.5 + 0.5) * sc.tile.zw;
     sc.depth = c.z * 0.5 + 0.5 - u_shadow_params[k].x;
     sc.z = c.z * 0.5 + 0.5;   // PCSS: made linear there (linear_depth)
@@ -372,11 +391,7 @@ void shadow_map_slots(vec3 P, vec3 N, float pixel) {
 // bilinear compare. Outside the buffer's view, unshadowed.
 float shadow_march_lookup(sampler2D raw, int k, int cube, vec3 P, vec4 c) {
     vec4 tile = vec4(0.0, 0.0, 1.0, 1.0);
-    if (cube == 1) {
-        int j = CUBE_VIEWS * k + cube_face(P - u_shadow_light[k].xyz);
-        c = u_shadow_matrix[j] * vec4(P, 1.0);
-        tile = u_shadow_tile[j];
-    }
+    if (cube == 1) c = cube_ndc(k, P - u_shadow_light[k].xyz, tile);
     if (c.w <= 0.0) return 1.0;   // behind the light's view
     c.xyz /= c.w;
     vec2 uv = c.xy * 0.5 + 0.5;

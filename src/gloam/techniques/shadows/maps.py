@@ -404,7 +404,6 @@ class ShadowMaps:
         Slot k's views are at 6k .. 6k + 5 of the view arrays."""
         faces, params, sizes, lightv, texel, moment, mrange = [], [], [], [], [], [], []
         mats = np.zeros((CUBE_VIEWS * len(slots), 4, 4), "f4")
-        tiles = np.zeros((CUBE_VIEWS * len(slots), 4), "f4")
         u: dict[str, object] = {}
         for k, (_i, m) in enumerate(slots):
             fr, sh = m.frustum, m.shadow
@@ -416,7 +415,6 @@ class ShadowMaps:
             texel.append(fr.texel)
             for f, v in enumerate(fr.views):
                 mats[CUBE_VIEWS * k + f] = (v.proj @ v.view).T
-                tiles[CUBE_VIEWS * k + f] = v.tile
             u[f"u_shadow_cmp_{k}"] = units.bind(m.cmp, f"shadow_cmp_{k}")
             u[f"u_shadow_raw_{k}"] = units.bind(m.raw, f"shadow_raw_{k}")
             mm = m.moments
@@ -431,7 +429,6 @@ class ShadowMaps:
             u["u_shadow_light"] = np.array(lightv, "f4").tobytes()
             u["u_shadow_texel"] = np.array(texel, "f4").tobytes()
             u["u_shadow_matrix"] = mats.tobytes()
-            u["u_shadow_tile"] = tiles.tobytes()
             u["u_shadow_moment"] = np.array(moment, "f4").tobytes()
             u["u_shadow_moment_range"] = np.array(mrange, "f4").tobytes()
         return u
