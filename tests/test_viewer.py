@@ -96,6 +96,24 @@ def test_scripted_keys_change_what_the_screenshots_show(display, tmp_path):
     assert np.abs(fogged[far] - no_shadow[far]).mean() > 40
 
 
+def test_msaa_key_and_screenshots_keep_the_scenes_samples(display, tmp_path):
+    """The window renders at --samples 1 (the default on a software renderer); M
+    switches to the scene's (examples/shadows.toml: 4); a screenshot in either
+    mode has gloam render's pixels, the scene's samples."""
+    p = gloam("view", str(SCENE), *SIZE, "--samples", "1", "--screenshots", str(tmp_path),
+              "--keys", "p m p quit", env=with_display(display))  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    ref, one = tmp_path / "ref.png", tmp_path / "one.png"
+    assert gloam("render", str(SCENE), "-o", str(ref), *SIZE, "-q").returncode == 0
+    assert gloam("render", str(SCENE), "-o", str(one), *SIZE, "--samples", "1",
+                 "-q").returncode == 0  # fmt: skip
+    ref_img = np.asarray(Image.open(ref)).astype(int)
+    # the scene's MSAA shows: a screenshot of the 1-sample window frame would differ
+    assert np.abs(ref_img - np.asarray(Image.open(one)).astype(int)).max() > 20
+    for k in (0, 1):
+        assert np.abs(shot(tmp_path, k) - ref_img).max() <= 2, k
+
+
 def test_xdotool_reload_and_a_broken_edit(display, tmp_path):
     if shutil.which("xdotool") is None:
         pytest.skip("xdotool is not installed")

@@ -31,6 +31,7 @@ KEYS = [
     ("V", "view: colour, depth, normal, visibility, shadow buffer"),
     ("P", "save a screenshot (what gloam render gives for this camera)"),
     ("O", "overlay on/off"),
+    ("M", "MSAA: the viewer's samples (1 on a software renderer) / the scene's"),
     ("R", "reset the camera"),
     ("Esc", "quit"),
 ]
@@ -166,9 +167,13 @@ def run(
     script: list[str] | None = None,
     max_frames: int | None = None,
     quiet: bool = False,
+    samples: int | None = None,
 ) -> int:
     """Open the window and run until it is closed (or the script ends). ``quiet``:
-    no messages on reloads and screenshots (errors are still printed)."""
+    no messages on reloads and screenshots (errors are still printed).
+    ``samples``: MSAA samples of the window's frames (default: 1 on a software
+    renderer, where 4x MSAA costs half the frame rate, else the scene's); the M
+    key switches to the scene's and back. Screenshots always have the scene's."""
     try:
         import glfw
     except ImportError:
@@ -263,6 +268,7 @@ def run(
         glfw.KEY_O: "o",
         glfw.KEY_R: "r",
         glfw.KEY_F: "f",
+        glfw.KEY_M: "m",
         glfw.KEY_ESCAPE: "quit",
     }
     script = list(script or [])
@@ -272,6 +278,12 @@ def run(
     frame = 0
     ms = 0.0
     renderer = Renderer()
+    from .devices import is_software
+
+    interactive = samples if samples is not None else (
+        1 if is_software(str(renderer.info()["renderer"])) else None
+    )  # fmt: skip
+    use_interactive = interactive is not None
     try:
         while not glfw.window_should_close(window):
             glfw.poll_events()
@@ -338,6 +350,8 @@ def run(
                     state.reset_camera(scene)
                 elif key == "f":
                     state.fly = not state.fly
+                elif key == "m":
+                    use_interactive = not use_interactive and interactive is not None
                 elif key == "p":
                     save = True
             fw, fh = glfw.get_framebuffer_size(window)
@@ -345,14 +359,17 @@ def run(
             try:
                 s = state.apply(scene)
                 t0 = time.perf_counter()
-                img = renderer.render(s, width=fw, height=fh)
+                n = interactive if use_interactive else None
+                img = renderer.render(s, width=fw, height=fh, samples=n)
                 view = VIEWS[state.view]
                 if view != "colour":
                     img = _aov_image(renderer, s, view, fw, fh)
                     if img is None:
                         img = renderer.render(s, width=fw, height=fh)
                 ms = (time.perf_counter() - t0) * 1000
-                desc = state.describe(s)
+                desc = state.describe(s) + f"  msaa {n or s.render.samples}"
+                if save and view == "colour" and n not in (None, s.render.samples):
+                    img = renderer.render(s, width=fw, height=fh)  # the scene's samples
             except GloamError as exc:
                 error = str(exc)
                 img = np.zeros((fh, fw, 3), np.uint8)

@@ -26,6 +26,12 @@ def add_parsers(sub) -> None:
         help="scripted key presses, one per frame, e.g. 'p t p quit' (testing, demos)",
     )
     v.add_argument("--frames", type=positive, help="quit after this many frames")
+    v.add_argument(
+        "--samples",
+        type=positive,
+        help="MSAA samples of the window's frames (default: 1 on a software renderer, "
+        "else the scene's; M switches; screenshots keep the scene's)",
+    )
     quiet(v, "no messages on reload and screenshots")
     device_options(v)
     v.set_defaults(handler=run)
@@ -42,4 +48,5 @@ def run(args) -> int:
         args.keys.split() or None,
         args.frames,
         args.quiet,
+        args.samples,
     )
