@@ -268,3 +268,20 @@ def test_every_primitive_renders_lit(renderer, name):
     )
     img = renderer.render(s)
     assert (img[..., 0] > 30).sum() > 100
+
+
+def test_light_kind_masks_name_each_light():
+    """The compile-time kind masks (lighting/lights.glsl) count lights like its arrays:
+    ambient lights are left out, bit i is light i."""
+    from gloam.techniques.lighting.feature import light_kinds
+
+    s = scene(
+        lights=[
+            {"type": "ambient"},
+            {"type": "point", "position": [0, 3, 0]},
+            {"type": "directional", "direction": [0, -1, 0]},
+            {"type": "spot", "position": [0, 3, 0], "target": [0, 0, 0]},
+            {"type": "directional", "direction": [1, -1, 0]},
+        ]
+    )
+    assert light_kinds(s) == {"LIGHTS_DIRECTIONAL": 0b1010, "LIGHTS_SPOT": 0b0100}

@@ -72,6 +72,30 @@ def test_soft_shadows_pcss_against_ray_traced_estimate(renderer):
     assert penumbra.sum() > 200  # soft edges exist
 
 
+@pytest.mark.parametrize("filt", ["pcf", "msm"])
+def test_no_lookup_where_the_light_cannot_reach(renderer, filt):
+    """The lookups are skipped where the light cannot reach P (shadow_lookup): outside
+    a spot's cone the visibility is 1, behind a surface's plane 0; inside, the
+    lookup's value (the reference scene's shadow is there)."""
+    spot = {**SPOT, "inner": 14, "outer": 18, "shadow": {"filter": filt}}
+    s = reference(spot)
+    a = renderer.render_aovs(s, ["visibility", "position", "normal"])
+    vis, pos, nrm = a["visibility1"], a["position"], a["normal"]
+    hit = np.isfinite(pos).all(axis=-1)
+    to_light = np.asarray(SPOT["position"], float) - pos
+    dist = np.linalg.norm(to_light, axis=-1)
+    axis = -np.asarray(SPOT["position"], float)
+    cos_a = (-to_light @ axis) / (dist * np.linalg.norm(axis))
+    facing = np.einsum("hwc,hwc->hw", nrm, to_light) / dist
+    outside = hit & (cos_a < np.cos(np.radians(18.5))) & (facing > 0.05)
+    behind = hit & (facing < -0.05)
+    inside = hit & (cos_a > np.cos(np.radians(14))) & (facing > 0.05)
+    assert outside.sum() > 1000 and behind.sum() > 100 and inside.sum() > 1000
+    assert np.all(vis[outside] == 1.0)
+    assert np.all(vis[behind] == 0.0)
+    assert (vis[inside] < 0.5).mean() > 0.02  # a shadow inside the cone
+
+
 def test_shadow_buffer_rendered_once_for_a_camera_only_animation(renderer):
     s = reference({**POINT, "shadow": {"filter": "pcf"}})
     s.lights.append(gloam.DirectionalLight(direction=(1, -2, 1), shadow={"filter": "hard"}))

@@ -25,6 +25,15 @@ float henyey_greenstein(float cos_theta, float g) {
     return (1.0 - g * g) / (4.0 * PI * denom * sqrt(denom));
 }
 
+// light i's in-scattering is constant along a ray (compile-time, per light)
+bool march_constant(int i) {
+#ifdef USE_SHADOW_MAPS
+    return LIGHT_DIRECTIONAL(i) && !SLOT_LIGHT(i);
+#else
+    return LIGHT_DIRECTIONAL(i);
+#endif
+}
+
 void main() {
     vec2 size = vec2(textureSize(u_vol_dist, 0));
     vec3 origin, dir;
@@ -49,12 +58,26 @@ void main() {
         cd[k] = u_shadow_matrix[CUBE_VIEWS * k] * vec4(dir, 0.0);
     }
 #endif
+    // the lights whose in-scattering is the same at every step (directional, no
+    // shadow buffer: the same E and phase angle all along the ray) and the
+    // ambient term, summed once: S0 * sum of T over the steps
+    vec3 S0 = 0.25 * u_ambient;
+#if NUM_LIGHTS > 0
+    for (int i = 0; i < NUM_LIGHTS; ++i) {
+        if (march_constant(i)) {   // literal per light once the loop is unrolled
+            vec3 Ld;
+            vec3 E = light_incident(i, origin, Ld);
+            S0 += (PI * henyey_greenstein(dot(dir, Ld), g)) * E;
+        }
+    }
+#endif
     vec3 L = vec3(0.0);
     float T = 1.0;
+    float T_sum = 0.0;
     for (int s = 0; s < steps; ++s) {
         float t = (float(s) + jitter) * dt;
         vec3 P = origin + dir * t;
-        vec3 S = 0.25 * u_ambient;
+        vec3 S = vec3(0.0);
 #if NUM_LIGHTS > 0
         float vis[NUM_LIGHTS];
         for (int i = 0; i < NUM_LIGHTS; ++i) vis[i] = 1.0;
@@ -62,13 +85,17 @@ void main() {
         shadow_march_slots(P, t, c0, cd, vis);
 #endif
         for (int i = 0; i < NUM_LIGHTS; ++i) {
-            vec3 Ld;
-            vec3 E = light_incident(i, P, Ld);
-            S += (PI * henyey_greenstein(dot(dir, Ld), g) * vis[i]) * E;
+            if (!march_constant(i)) {
+                vec3 Ld;
+                vec3 E = light_incident(i, P, Ld);
+                S += (PI * henyey_greenstein(dot(dir, Ld), g) * vis[i]) * E;
+            }
         }
 #endif
-        L += T * sigma_s * through * S;
+        L += T * S;
+        T_sum += T;
         T *= step_t;
     }
+    L = sigma_s * through * (L + T_sum * S0);
     frag_color = vec4(L, T);
 }

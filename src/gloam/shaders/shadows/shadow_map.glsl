@@ -41,6 +41,7 @@
 #ifndef SHADOW_SLOTS
 #define SHADOW_SLOTS 0
 #endif
+#include "lighting/lights.glsl"
 // SHADOW_SOFT_k: the channel of slot k's light in the screen-space filtered
 // visibility (techniques/shadows/filtered.py), -1 when it is not filtered.
 // Compile-time, because llvmpipe runs both sides of a branch: the forward pass
@@ -58,7 +59,21 @@
 #ifndef SHADOW_SOFT_3
 #define SHADOW_SOFT_3 -1
 #endif
-// SHADOW_LIGHT_k: the index (lights.glsl) of slot k's light.
+// SHADOW_LIGHT_k: the index (lights.glsl) of slot k's light; SLOT_LIGHT(i): whether
+// light i has a slot (a literal test once i is).
+#ifndef SHADOW_LIGHT_0
+#define SHADOW_LIGHT_0 -1
+#endif
+#ifndef SHADOW_LIGHT_1
+#define SHADOW_LIGHT_1 -1
+#endif
+#ifndef SHADOW_LIGHT_2
+#define SHADOW_LIGHT_2 -1
+#endif
+#ifndef SHADOW_LIGHT_3
+#define SHADOW_LIGHT_3 -1
+#endif
+#define SLOT_LIGHT(i) ((i) == SHADOW_LIGHT_0 || (i) == SHADOW_LIGHT_1 || (i) == SHADOW_LIGHT_2 || (i) == SHADOW_LIGHT_3)
 #if defined(USE_SOFT_VIS) && !defined(SOFT_VIS_OUTPUT)
 #define READ_SOFT_VIS
 uniform sampler2D u_soft_vis;   // the filtered visibility, channel SHADOW_SOFT_k
@@ -120,6 +135,9 @@ float g_filter_world = 0.0;
 // pixel there is grain that neither the quad average nor a screen filter can
 // remove (neighbouring pixels are beyond the kernel's reach)
 float g_pixel_world = 1e30;
+// 0 where the light cannot reach the fragment (shadow_lookup): the filters' tap
+// loops run no pass there (llvmpipe skips a loop that no pixel of a block enters)
+int g_reach = 1;
 
 // 0 for a kernel of world radius r under ~0.75 pixel, 1 (turned, jittered per
 // pixel) above 1.5 pixels
@@ -239,7 +257,7 @@ float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int t
     float px = g_filter_world / g_pixel_world;
     float need = float(taps) * px * px * 4.0;
     if (fixed_radius) need = min(need, 1.3962634 * radius_texels * radius_texels);
-    int n = clamp(int(ceil(need)), min(4, taps), taps);
+    int n = clamp(int(ceil(need)), min(4, taps), taps) * g_reach;
     float sum = 0.0;
     vec2 dir = vec2(cos(a), sin(a));
     for (int t = 0; t < n; ++t) {
@@ -252,7 +270,7 @@ float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int t
         sum += texture(cmp, vec3(uv, sc.depth));
         dir = GOLDEN_TURN * dir;
     }
-    return sum / float(n);
+    return sum / float(max(n, 1));
 }
 
 // Light size as seen from the shadow map, for PCSS (u_shadow_size.y):
@@ -310,23 +328,34 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, int k, ShadowCoord sc, int
 #include "shadows/moments.glsl"
 
 float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, int k, int kind,
-                    int cube, vec3 P, vec3 N) {
+                    int cube, int i, vec3 P, vec3 N) {
+    // Where light i cannot reach P, no lookup: behind the surface's plane (the
+    // geometric normal: the light is behind the surface, visibility 0) or outside
+    // its spot cone (it adds nothing, visibility 1). The lookup is the body of a
+    // loop of at most one pass: llvmpipe runs both sides of a branch, but skips a
+    // loop that no pixel of a block enters.
+    vec4 lp = u_light_position[i];
+    bool front = dot(N, lp.xyz - P * lp.w) > 0.0;
+    float v = front ? 1.0 : 0.0;
+    int run = front && light_in_cone(i, P) ? 1 : 0;
     ShadowCoord sc = shadow_coord(k, cube, P, N);
     // outside a one-view buffer (a directional view fitted to the casters): lit
     vec2 inside = step(vec2(0.0), sc.uv) * step(sc.uv, vec2(1.0));
-    if (cube == 0 && inside.x * inside.y == 0.0) return 1.0;
+    if (cube == 0 && inside.x * inside.y == 0.0) run = 0;
+    g_reach = run;
     int taps = int(u_shadow_params[k].w);
     g_filter_world = 0.0;
     if (kind == FILTER_PCF) {
         float zr = u_shadow_light[k].w > 0.5 ? linear_depth(k, sc.z) : 1.0;
         g_filter_world = u_shadow_size[k].x * u_shadow_texel[k] * zr;
     }
-    float v = kind == FILTER_HARD ? texture(cmp, vec3(sc.uv, sc.depth))
+    float f = kind == FILTER_HARD ? texture(cmp, vec3(sc.uv, sc.depth))
             : kind == FILTER_PCF ? shadow_pcf(cmp, sc, u_shadow_size[k].x, taps,
                                               tap_jitter(g_filter_world), true)
             : kind == FILTER_PCSS ? shadow_pcss(cmp, raw, k, sc, taps)
             : shadow_moments(mom, k, kind, sc);
-    return sc.depth >= 1.0 ? 1.0 : v;   // beyond the light's far plane: unshadowed
+    if (run == 1) v = sc.depth >= 1.0 ? 1.0 : f;   // beyond the light's far plane: unshadowed
+    return v;
 }
 
 // slot k's visibility in this pass: the screen filter's result for a light it
@@ -334,14 +363,14 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, int k, in
 // does not, else the lookup. soft, like kind, is a literal constant per slot, so
 // the branches fold at compile time.
 float shadow_slot(sampler2DShadow cmp, sampler2D raw, sampler2D mom, int k, int kind,
-                  int cube, int soft, vec3 P, vec3 N) {
+                  int cube, int soft, int i, vec3 P, vec3 N) {
 #ifdef READ_SOFT_VIS
     if (soft >= 0) return texelFetch(u_soft_vis, ivec2(gl_FragCoord.xy), 0)[soft];
 #endif
 #ifdef SOFT_VIS_OUTPUT
     if (soft < 0) return 1.0;
 #endif
-    return shadow_lookup(cmp, raw, mom, k, kind, cube, P, N);
+    return shadow_lookup(cmp, raw, mom, k, kind, cube, i, P, N);
 }
 
 // Every slot's visibility, handed to slot_result(i, v, pixel, stochastic) (shadows.glsl)
@@ -358,25 +387,29 @@ void shadow_map_slots(vec3 P, vec3 N, float pixel) {
 #if SHADOW_SLOTS > 0
     g_filter_world = 0.0;
     slot_result(SHADOW_LIGHT_0, shadow_slot(u_shadow_cmp_0, u_shadow_raw_0, u_shadow_moments_0, 0,
-                SHADOW_FILTER_0, SHADOW_CUBE_0, SHADOW_SOFT_0, P, N), pixel,
+                SHADOW_FILTER_0, SHADOW_CUBE_0, SHADOW_SOFT_0,
+                SHADOW_LIGHT_0, P, N), pixel,
                 STOCHASTIC(SHADOW_FILTER_0));
 #endif
 #if SHADOW_SLOTS > 1
     g_filter_world = 0.0;
     slot_result(SHADOW_LIGHT_1, shadow_slot(u_shadow_cmp_1, u_shadow_raw_1, u_shadow_moments_1, 1,
-                SHADOW_FILTER_1, SHADOW_CUBE_1, SHADOW_SOFT_1, P, N), pixel,
+                SHADOW_FILTER_1, SHADOW_CUBE_1, SHADOW_SOFT_1,
+                SHADOW_LIGHT_1, P, N), pixel,
                 STOCHASTIC(SHADOW_FILTER_1));
 #endif
 #if SHADOW_SLOTS > 2
     g_filter_world = 0.0;
     slot_result(SHADOW_LIGHT_2, shadow_slot(u_shadow_cmp_2, u_shadow_raw_2, u_shadow_moments_2, 2,
-                SHADOW_FILTER_2, SHADOW_CUBE_2, SHADOW_SOFT_2, P, N), pixel,
+                SHADOW_FILTER_2, SHADOW_CUBE_2, SHADOW_SOFT_2,
+                SHADOW_LIGHT_2, P, N), pixel,
                 STOCHASTIC(SHADOW_FILTER_2));
 #endif
 #if SHADOW_SLOTS > 3
     g_filter_world = 0.0;
     slot_result(SHADOW_LIGHT_3, shadow_slot(u_shadow_cmp_3, u_shadow_raw_3, u_shadow_moments_3, 3,
-                SHADOW_FILTER_3, SHADOW_CUBE_3, SHADOW_SOFT_3, P, N), pixel,
+                SHADOW_FILTER_3, SHADOW_CUBE_3, SHADOW_SOFT_3,
+                SHADOW_LIGHT_3, P, N), pixel,
                 STOCHASTIC(SHADOW_FILTER_3));
 #endif
 }

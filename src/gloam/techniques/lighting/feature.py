@@ -21,6 +21,21 @@ from ...shaderlib import Plug
 LIT_PASSES = ("forward", "visibility", "volumetric", "sky", "soft_vis")
 
 
+def light_kinds(scene) -> dict[str, int]:
+    """Bit masks over the non-ambient lights (bit i: light i in lights.glsl's
+    arrays): ``LIGHTS_DIRECTIONAL`` and ``LIGHTS_SPOT``. Compile-time, so a
+    shader's per-light code keeps only what each light needs (llvmpipe runs
+    both sides of a branch)."""
+    lit = [light for light in scene.lights if light.type != "ambient"]
+    masks = {"LIGHTS_DIRECTIONAL": 0, "LIGHTS_SPOT": 0}
+    for i, light in enumerate(lit):
+        if light.type == "directional":
+            masks["LIGHTS_DIRECTIONAL"] |= 1 << i
+        elif light.type == "spot":
+            masks["LIGHTS_SPOT"] |= 1 << i
+    return masks
+
+
 def light_uniforms(scene) -> tuple[dict[str, object], int]:
     """(uniforms of lighting/lights.glsl, number of non-ambient lights)."""
     ambient = np.zeros(3)
@@ -60,16 +75,17 @@ class LightingFeature(Feature):
     def _lights(self, frame):
         got = frame.data.get(self.name)
         if got is None:
-            got = frame.data[self.name] = light_uniforms(frame.scene)
+            u, n = light_uniforms(frame.scene)
+            got = frame.data[self.name] = (u, n, {"NUM_LIGHTS": n, **light_kinds(frame.scene)})
         return got
 
     def contribute(self, frame, pass_name: str) -> Contribution | None:
         if pass_name not in LIT_PASSES:
             return None
-        _u, n = self._lights(frame)
+        defines = self._lights(frame)[2]
         shaded = pass_name in ("forward", "visibility", "soft_vis")
         plugs = (Plug("shade", "lighting/blinn_phong.glsl"),) if shaded else ()
-        return Contribution({"NUM_LIGHTS": n}, plugs)
+        return Contribution(defines, plugs)
 
     def bind(self, frame, program, pass_name: str) -> None:
         if pass_name in LIT_PASSES:
