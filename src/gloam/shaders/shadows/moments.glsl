@@ -13,8 +13,12 @@
 // (1 - p), p the lit share: variance soft shadow maps, Yang et al. 2010); the
 // penumbra width from similar triangles picks the level the visibility is read at.
 // Without one, the Gaussian prefilter (shadow.blur) is the penumbra.
+// Where the depth bounds (bounds_decide, shadow_map.glsl) show that no texel within
+// the light's reach is nearer than P, or that every one is, the result is 1 or 0
+// with no moment read.
 // Reads: u_shadow_moment[k] (x: bleeding, y: moment texels per tile, z: top mip
-// level), u_shadow_moment_range[k], and shadow_map.glsl's per-slot uniforms.
+// level, w: the prefilter's reach in buffer texels), u_shadow_moment_range[k],
+// u_shadow_bounds_k, and shadow_map.glsl's per-slot uniforms.
 
 uniform vec2 u_shadow_moment_range[SHADOW_SLOTS];   // the casters' linear depths
 
@@ -89,7 +93,8 @@ vec2 plain_moments(vec4 m, int kind) {
     return m.xy;
 }
 
-float shadow_moments(sampler2D mom, int k, int kind, ShadowCoord sc) {
+float shadow_moments(sampler2D mom, sampler2D bnd, int has_bounds, int k, int kind,
+                     ShadowCoord sc) {
     vec4 mp = u_shadow_moment[k];
     vec2 texel = 1.0 / vec2(textureSize(mom, 0));
     bool persp = u_shadow_light[k].w > 0.5;
@@ -97,44 +102,58 @@ float shadow_moments(sampler2D mom, int k, int kind, ShadowCoord sc) {
     float zr = linear_depth(k, sc.z);
     float z = moment_depth(k, zr) - 2e-4;   // a little bias: moments are smooth
     float top = mp.z;
+    // the footprint of the light on the near plane: the widest region a blocker
+    // can be in
+    float near = u_shadow_size[k].z;
+    float search = persp ? size * (zr - near) / (zr * near) : size * (zr - near);
+    // lit or umbra from the depth bounds of the search region (the margin: the
+    // prefilter's reach, u_shadow_moment.w buffer texels): no moment read
+    float v = -1.0;
+    if (has_bounds == 1 && size > 0.0) {
+        float bt = 2.0 * float(textureSize(bnd, 0).x);   // buffer texels across
+        v = bounds_decide(bnd, k, sc, zr, search * sc.tile.z * bt + mp.w);
+    }
+    // The reads, one per pass of a loop: with a light size, three for the
+    // blockers' depth, then the visibility's at the level of the penumbra's
+    // width; none where the bounds decided. llvmpipe runs a loop's passes
+    // while any pixel of a block needs one (a loop whose count the compiler
+    // cannot bound: RUNTIME_ONE), and every branch's body whatever the pixels
+    // take: written as straight code, a decided pixel would pay for all four.
+    //   The blockers' depth: moments over the whole footprint dilute a small
+    // blocker near P to nothing, so three region sizes are read (the footprint,
+    // 1/8 and 1/64 of it) and the finest that sees blockers is used (a wider one
+    // mixes in the blockers of neighbouring shadows).
+    int reads = (v >= 0.0 ? 0 : size > 0.0 ? 4 : 1) * RUNTIME_ONE;
+    float search_texels = search * sc.tile.z / texel.x;
+    // a bilinear read at level L spans 2^(L+1) texels: a disc of diameter 2r
+    // wants L = log2(r)
+    float ls = clamp(log2(max(search_texels, 1.0)), 0.0, top);
+    float lit = 1.0;
+    float zb = z;
     float lod = 0.0;
-    if (size > 0.0) {
-        // the blockers' depth: moments over the light's footprint on the near
-        // plane (the widest region a blocker can be in) dilute a small blocker
-        // near P to nothing, so three region sizes are read (the footprint, 1/8
-        // and 1/64 of it) and the finest that sees blockers is used (a wider one
-        // mixes in the blockers of neighbouring shadows)
-        float near = u_shadow_size[k].z;
-        float search = persp ? size * (zr - near) / (zr * near) : size * (zr - near);
-        float search_texels = search * sc.tile.z / texel.x;
-        // a bilinear read at level L spans 2^(L+1) texels: a disc of diameter 2r
-        // wants L = log2(r)
-        float ls = clamp(log2(max(search_texels, 1.0)), 0.0, top);
-        float lit = 1.0;
-        float zb = z;
-        vec2 mr = u_shadow_moment_range[k];
-        for (int j = 2; j >= 0; --j) {   // the finest region that sees blockers
-            float lj = max(ls - 3.0 * float(j), 0.0);
-            vec2 ms = plain_moments(
-                textureLod(mom, clamp_tile(sc.uv, sc.tile, texel * exp2(lj)), lj), kind);
-            float lj_lit = chebyshev(ms, z, 1e-7);
-            float zbj = clamp((ms.x - lj_lit * z) / max(1.0 - lj_lit, 1e-6), 0.0, z);
-            // blockers at zbj reach P only from within the light's cone at that
-            // depth: a region much wider than the cone sees blockers that are not P's
-            float zl = mr.x + zbj * (mr.y - mr.x);
-            float cone = (persp ? size * (zr - zl) / (zr * zl) : size * (zr - zl)) * sc.tile.z;
-            bool fits = exp2(lj) <= max(2.0 * cone / texel.x, 2.0);
-            if (fits && lj_lit < 0.98 && lit >= 0.98) {
-                lit = lj_lit;
-                zb = zbj;
-            }
+    vec2 mr = u_shadow_moment_range[k];
+    vec4 m = vec4(0.0);
+    int pass = 0;
+    do {
+        bool blockers = pass < reads - 1;   // else the visibility's read
+        float lj = blockers ? max(ls - 3.0 * float(reads - 2 - pass), 0.0) : lod;
+        m = textureLod(mom, clamp_tile(sc.uv, sc.tile, texel * exp2(lj)), lj);
+        vec2 ms = plain_moments(m, kind);
+        float lj_lit = chebyshev(ms, z, 1e-7);
+        float zbj = clamp((ms.x - lj_lit * z) / max(1.0 - lj_lit, 1e-6), 0.0, z);
+        // blockers at zbj reach P only from within the light's cone at that
+        // depth: a region much wider than the cone sees blockers that are not P's
+        float zl = mr.x + zbj * (mr.y - mr.x);
+        bool fits = exp2(lj) <= max(2.0 * light_cone(k, zr, zl, sc.tile) / texel.x, 2.0);
+        if (blockers && fits && lj_lit < 0.98 && lit >= 0.98) {
+            lit = lj_lit;
+            zb = zbj;
         }
-        if (lit < 0.98) {
+        if (lit < 0.98) {   // the penumbra's width picks the visibility's level
             float zbl = mr.x + zb * (mr.y - mr.x);
             float w = persp ? size * (zr - zbl) / (zbl * zr) : size * (zr - zbl);
             lod = clamp(log2(max(w * sc.tile.z / texel.x, 1.0)), 0.0, top);
         }
-    }
-    vec4 m = textureLod(mom, clamp_tile(sc.uv, sc.tile, texel * exp2(lod)), lod);
-    return moments_visibility(m, kind, z, mp.x);
+    } while (++pass < reads);
+    return v >= 0.0 ? v : moments_visibility(m, kind, z, mp.x);
 }

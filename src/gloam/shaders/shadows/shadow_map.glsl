@@ -98,6 +98,12 @@ uniform sampler2D u_shadow_moments_0;
 #else
 #define u_shadow_moments_0 u_shadow_raw_0
 #endif
+#if SHADOW_BOUNDS_0
+uniform sampler2D u_shadow_bounds_0;
+#else
+#define u_shadow_bounds_0 u_shadow_raw_0
+#define SHADOW_BOUNDS_0 0
+#endif
 #endif
 #if SHADOW_SLOTS > 1
 uniform sampler2DShadow u_shadow_cmp_1;
@@ -106,6 +112,12 @@ uniform sampler2D u_shadow_raw_1;
 uniform sampler2D u_shadow_moments_1;
 #else
 #define u_shadow_moments_1 u_shadow_raw_1
+#endif
+#if SHADOW_BOUNDS_1
+uniform sampler2D u_shadow_bounds_1;
+#else
+#define u_shadow_bounds_1 u_shadow_raw_1
+#define SHADOW_BOUNDS_1 0
 #endif
 #endif
 #if SHADOW_SLOTS > 2
@@ -116,6 +128,12 @@ uniform sampler2D u_shadow_moments_2;
 #else
 #define u_shadow_moments_2 u_shadow_raw_2
 #endif
+#if SHADOW_BOUNDS_2
+uniform sampler2D u_shadow_bounds_2;
+#else
+#define u_shadow_bounds_2 u_shadow_raw_2
+#define SHADOW_BOUNDS_2 0
+#endif
 #endif
 #if SHADOW_SLOTS > 3
 uniform sampler2DShadow u_shadow_cmp_3;
@@ -124,6 +142,12 @@ uniform sampler2D u_shadow_raw_3;
 uniform sampler2D u_shadow_moments_3;
 #else
 #define u_shadow_moments_3 u_shadow_raw_3
+#endif
+#if SHADOW_BOUNDS_3
+uniform sampler2D u_shadow_bounds_3;
+#else
+#define u_shadow_bounds_3 u_shadow_raw_3
+#define SHADOW_BOUNDS_3 0
 #endif
 #endif
 
@@ -144,6 +168,16 @@ int g_reach = 1;
 float tap_jitter(float r) {
     return clamp(r / g_pixel_world * (4.0 / 3.0) - 1.0, 0.0, 1.0);
 }
+
+// A 1 that the compiler cannot see: GL initializes every uniform to 0 and nothing
+// sets this one. A loop over [0, RUNTIME_ONE) or [0, n * RUNTIME_ONE) stays a
+// loop, which llvmpipe skips once no pixel of a block enters it; the body of a
+// branch, a return, or a loop whose count the compiler can bound (a literal, or a
+// select of 0 and 1, which it turns into a branch) it runs masked, whatever the
+// pixels take (measured on Mesa 22.3's llvmpipe: a 16-fetch body costs the same
+// under an if that no pixel takes, and 1/10 of it in such a loop).
+uniform int u_never_set;
+#define RUNTIME_ONE (1 - u_never_set)
 
 // the golden angle's rotation: tap t + 1's direction is GOLDEN_TURN * tap t's (no
 // sin/cos per tap, which llvmpipe pays dearly for)
@@ -242,6 +276,66 @@ vec2 clamp_tile(vec2 uv, vec4 tile, vec2 texel) {
     return clamp(uv, tile.xy + 0.5 * texel, tile.xy + tile.zw - 0.5 * texel);
 }
 
+// The width (uv of the atlas) of the cone from a receiver at linear depth zr to the
+// light's disc, at linear depth z: where blockers at z must lie to shadow it
+float light_cone(int k, float zr, float z, vec4 tile) {
+    float size = u_shadow_size[k].y;
+    return (u_shadow_light[k].w > 0.5 ? size * (zr - z) / (zr * z) : size * (zr - z)) * tile.z;
+}
+
+// Decided from the slot's depth-bounds pyramid (techniques/shadows/bounds.py: its
+// level L texel holds the (min, max) depth of a region that reaches at least
+// 2^(L+1) buffer texels around any point inside it), without the filter's taps:
+//   1. the level that covers `reach` (buffer texels: the filter's whole region):
+//      if none of its texels is nearer than P, lit. Else its nearest texel
+//      bounds the blockers' depth, and the light's cone from P at that depth is
+//      the most a blocker can reach (and PCSS's kernel can spread): the level
+//      covering that is the region of the tests below;
+//   2. the umbra (0) if every texel there is nearer than P;
+//   3. lit (1) if no texel there could shadow P: level 0 (2 texels around P)
+//      holds none nearer than P, and each ring out to the region's level none
+//      nearer than the depth a texel that far out must have to lie in P's cone.
+//      That depth, in the buffer's own depth (affine in 1 / z for a perspective
+//      view, in z for an orthographic one), falls off linearly with the
+//      distance rho: d_P - rho * slope. The rings are levels 0, RING_STEP, 2
+//      RING_STEP, ..., each tested against the depth at the previous one's reach
+//      (a receiver tilted by less than the cone's slope / (3 * 2^RING_STEP) still
+//      passes);
+//   -1 where the filter must look.
+#define RING_STEP 3
+float bounds_decide(sampler2D b, int k, ShadowCoord sc, float zr, float reach) {
+    ivec2 s0 = textureSize(b, 0);
+    float texel = 0.5 / float(s0.x);   // a buffer texel, in uv of the atlas
+    int top = int(log2(float(max(s0.x, s0.y))) + 1e-3);
+    ivec2 p0 = ivec2(clamp(sc.uv, 0.0, 1.0) * vec2(s0));
+    // the level whose texels reach r buffer texels: 2^(L+1) >= r
+    int outer = clamp(int(ceil(log2(max(reach, 2.0)))) - 1, 0, top);
+    vec2 d = texelFetch(b, min(p0 >> outer, max(s0 >> outer, 1) - 1), outer).rg;
+    if (d.x >= sc.depth) return 1.0;
+    float cone = light_cone(k, zr, linear_depth(k, d.x), sc.tile) / texel;
+    int region = clamp(int(ceil(log2(max(cone, 1.5) + 1.0))) - 1, 0, outer);
+    vec4 sz = u_shadow_size[k];
+    float s = sz.y * sc.tile.z;   // the light's size in uv of the atlas (x depth)
+    float slope = (u_shadow_light[k].w > 0.5 ? sz.z * sz.w / (sz.w - sz.z) : 1.0 / (sz.w - sz.z))
+                  * texel / s;     // depth per buffer texel of rho
+    // one pass per ring: a loop whose passes each pixel counts for itself (llvmpipe
+    // runs a block's passes while any of its pixels needs one; do-while: no last
+    // pass that only fails the test)
+    bool clear = true;
+    bool umbra = false;
+    int rings = (region + RING_STEP - 1) / RING_STEP + 1;   // levels 0 .. region
+    int r = 0;
+    do {
+        int level = min(r * RING_STEP, region);
+        d = texelFetch(b, min(p0 >> level, max(s0 >> level, 1) - 1), level).rg;
+        float thr = r == 0 ? sc.depth
+                  : min(sc.depth, sc.z - slope * exp2(float((r - 1) * RING_STEP + 1)));
+        clear = clear && d.x >= thr;
+        umbra = level == region && d.y < sc.depth;
+    } while (++r < rings);
+    return umbra ? 0.0 : clear ? 1.0 : -1.0;
+}
+
 float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int taps,
                  float jitter, bool fixed_radius) {
     vec2 texel = 1.0 / vec2(textureSize(cmp, 0));
@@ -277,7 +371,8 @@ float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int t
 // orthographic: tan(angle / 2) in world units per unit depth, divided by the
 // view width (uv per world unit); perspective: light radius / view width at unit
 // distance (uv * distance per world unit).
-float shadow_pcss(sampler2DShadow cmp, sampler2D raw, int k, ShadowCoord sc, int taps) {
+float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bounds, int k,
+                  ShadowCoord sc, int taps) {
     vec2 texel = 1.0 / vec2(textureSize(cmp, 0));
     bool persp = u_shadow_light[k].w > 0.5;
     float size = u_shadow_size[k].y;
@@ -292,6 +387,12 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, int k, ShadowCoord sc, int
     // miss the small cones of nearby blockers.
     float search = persp ? size * (zr - near) / (zr * near) : size * (zr - near);
     search = clamp(search * sc.tile.z, 1.5 * texel.x, 0.25 * sc.tile.z);
+    // 0. lit or umbra from the depth bounds of the search region: no taps (an early
+    // return skips the tap loops once a whole block of pixels has returned)
+    if (has_bounds == 1) {
+        float decided = bounds_decide(bnd, k, sc, zr, search / texel.x + 1.0);
+        if (decided >= 0.0) return decided;
+    }
     float rmin = min(1.0 * texel.x, search);
     float ratio = search / rmin;
     float a0 = 6.2831853 * shadow_noise();
@@ -327,8 +428,8 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, int k, ShadowCoord sc, int
 
 #include "shadows/moments.glsl"
 
-float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, int k, int kind,
-                    int cube, int i, vec3 P, vec3 N) {
+float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, sampler2D bnd,
+                    int has_bounds, int k, int kind, int cube, int i, vec3 P, vec3 N) {
     // Where light i cannot reach P, no lookup: behind the surface's plane (the
     // geometric normal: the light is behind the surface, visibility 0) or outside
     // its spot cone (it adds nothing, visibility 1). The lookup is the body of a
@@ -352,8 +453,8 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, int k, in
     float f = kind == FILTER_HARD ? texture(cmp, vec3(sc.uv, sc.depth))
             : kind == FILTER_PCF ? shadow_pcf(cmp, sc, u_shadow_size[k].x, taps,
                                               tap_jitter(g_filter_world), true)
-            : kind == FILTER_PCSS ? shadow_pcss(cmp, raw, k, sc, taps)
-            : shadow_moments(mom, k, kind, sc);
+            : kind == FILTER_PCSS ? shadow_pcss(cmp, raw, bnd, has_bounds, k, sc, taps)
+            : shadow_moments(mom, bnd, has_bounds, k, kind, sc);
     if (run == 1) v = sc.depth >= 1.0 ? 1.0 : f;   // beyond the light's far plane: unshadowed
     return v;
 }
@@ -362,15 +463,15 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, int k, in
 // filters (SHADOW_SOFT_k = soft >= 0), nothing in the filter's pre-pass for one it
 // does not, else the lookup. soft, like kind, is a literal constant per slot, so
 // the branches fold at compile time.
-float shadow_slot(sampler2DShadow cmp, sampler2D raw, sampler2D mom, int k, int kind,
-                  int cube, int soft, int i, vec3 P, vec3 N) {
+float shadow_slot(sampler2DShadow cmp, sampler2D raw, sampler2D mom, sampler2D bnd,
+                  int has_bounds, int k, int kind, int cube, int soft, int i, vec3 P, vec3 N) {
 #ifdef READ_SOFT_VIS
     if (soft >= 0) return texelFetch(u_soft_vis, ivec2(gl_FragCoord.xy), 0)[soft];
 #endif
 #ifdef SOFT_VIS_OUTPUT
     if (soft < 0) return 1.0;
 #endif
-    return shadow_lookup(cmp, raw, mom, k, kind, cube, i, P, N);
+    return shadow_lookup(cmp, raw, mom, bnd, has_bounds, k, kind, cube, i, P, N);
 }
 
 // Every slot's visibility, handed to slot_result(i, v, pixel, stochastic) (shadows.glsl)
@@ -386,28 +487,32 @@ void shadow_map_slots(vec3 P, vec3 N, float pixel) {
     g_pixel_world = pixel;
 #if SHADOW_SLOTS > 0
     g_filter_world = 0.0;
-    slot_result(SHADOW_LIGHT_0, shadow_slot(u_shadow_cmp_0, u_shadow_raw_0, u_shadow_moments_0, 0,
+    slot_result(SHADOW_LIGHT_0, shadow_slot(u_shadow_cmp_0, u_shadow_raw_0, u_shadow_moments_0,
+                u_shadow_bounds_0, SHADOW_BOUNDS_0, 0,
                 SHADOW_FILTER_0, SHADOW_CUBE_0, SHADOW_SOFT_0,
                 SHADOW_LIGHT_0, P, N), pixel,
                 STOCHASTIC(SHADOW_FILTER_0));
 #endif
 #if SHADOW_SLOTS > 1
     g_filter_world = 0.0;
-    slot_result(SHADOW_LIGHT_1, shadow_slot(u_shadow_cmp_1, u_shadow_raw_1, u_shadow_moments_1, 1,
+    slot_result(SHADOW_LIGHT_1, shadow_slot(u_shadow_cmp_1, u_shadow_raw_1, u_shadow_moments_1,
+                u_shadow_bounds_1, SHADOW_BOUNDS_1, 1,
                 SHADOW_FILTER_1, SHADOW_CUBE_1, SHADOW_SOFT_1,
                 SHADOW_LIGHT_1, P, N), pixel,
                 STOCHASTIC(SHADOW_FILTER_1));
 #endif
 #if SHADOW_SLOTS > 2
     g_filter_world = 0.0;
-    slot_result(SHADOW_LIGHT_2, shadow_slot(u_shadow_cmp_2, u_shadow_raw_2, u_shadow_moments_2, 2,
+    slot_result(SHADOW_LIGHT_2, shadow_slot(u_shadow_cmp_2, u_shadow_raw_2, u_shadow_moments_2,
+                u_shadow_bounds_2, SHADOW_BOUNDS_2, 2,
                 SHADOW_FILTER_2, SHADOW_CUBE_2, SHADOW_SOFT_2,
                 SHADOW_LIGHT_2, P, N), pixel,
                 STOCHASTIC(SHADOW_FILTER_2));
 #endif
 #if SHADOW_SLOTS > 3
     g_filter_world = 0.0;
-    slot_result(SHADOW_LIGHT_3, shadow_slot(u_shadow_cmp_3, u_shadow_raw_3, u_shadow_moments_3, 3,
+    slot_result(SHADOW_LIGHT_3, shadow_slot(u_shadow_cmp_3, u_shadow_raw_3, u_shadow_moments_3,
+                u_shadow_bounds_3, SHADOW_BOUNDS_3, 3,
                 SHADOW_FILTER_3, SHADOW_CUBE_3, SHADOW_SOFT_3,
                 SHADOW_LIGHT_3, P, N), pixel,
                 STOCHASTIC(SHADOW_FILTER_3));

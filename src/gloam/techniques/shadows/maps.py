@@ -291,12 +291,14 @@ class ShadowMap:
     shadow: object  # the light's Shadow settings
     extra: list = field(default_factory=list)
     moments: object = None  # a MomentMap for filters vsm, evsm, msm
+    bounds: object = None  # a DepthBounds for the soft filters with a light size
 
     def release(self) -> None:
         for r in (self.cmp, self.raw, self.fbo, self.texture, *self.extra):
             r.release()
-        if self.moments is not None:
-            self.moments.release()
+        for x in (self.moments, self.bounds):
+            if x is not None:
+                x.release()
 
 
 class ShadowMaps:
@@ -395,6 +397,10 @@ class ShadowMaps:
             from .moments import build
 
             m.moments = build(self.r, tex, fr, sh)
+        if fr.light_size > 0 and (sh.filter == "pcss" or sh.filter in MOMENT_FILTERS):
+            from . import bounds
+
+            m.bounds = bounds.build(self.r, tex)
         return m
 
     def uniforms(self, slots: list[tuple[int, ShadowMap]], units) -> dict[str, object]:
@@ -417,10 +423,15 @@ class ShadowMaps:
                 mats[CUBE_VIEWS * k + f] = (v.proj @ v.view).T
             u[f"u_shadow_cmp_{k}"] = units.bind(m.cmp, f"shadow_cmp_{k}")
             u[f"u_shadow_raw_{k}"] = units.bind(m.raw, f"shadow_raw_{k}")
+            if m.bounds is not None:
+                u[f"u_shadow_bounds_{k}"] = units.bind(m.bounds.texture, f"shadow_bounds_{k}")
             mm = m.moments
             if mm is not None:
                 u[f"u_shadow_moments_{k}"] = units.bind(mm.texture, f"shadow_moments_{k}")
-            moment.append((mm.bleeding, mm.tile, mm.top, 0.0) if mm else (0.0, 0.0, 0.0, 0.0))
+            # w: the prefilter's reach in buffer texels (the Gaussian's 2.5 sigma and
+            # a bilinear read of moment texels), the margin of the bounds test
+            reach = 1.25 * float(sh.blur) + 2.0 * sh.size / mm.tile if mm else 0.0
+            moment.append((mm.bleeding, mm.tile, mm.top, reach) if mm else (0.0, 0.0, 0.0, 0.0))
             mrange.append(fr.caster_range)
         if slots:
             u["u_shadow_faces"] = np.array(faces, "i4").tobytes()
@@ -445,4 +456,5 @@ class ShadowMaps:
             f = m.shadow.filter
             d[f"SHADOW_FILTER_{k}"] = FILTERS["hard" if capture and f in ("pcf", "pcss") else f]
             d[f"SHADOW_CUBE_{k}"] = int(len(m.frustum.views) == CUBE_VIEWS)
+            d[f"SHADOW_BOUNDS_{k}"] = int(m.bounds is not None)
         return d
