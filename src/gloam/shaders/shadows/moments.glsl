@@ -93,8 +93,8 @@ vec2 plain_moments(vec4 m, int kind) {
     return m.xy;
 }
 
-float shadow_moments(sampler2D mom, sampler2D bnd, int has_bounds, int k, int kind,
-                     ShadowCoord sc) {
+float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_bounds,
+                     int k, int kind, ShadowCoord sc) {
     vec4 mp = u_shadow_moment[k];
     vec2 texel = 1.0 / vec2(textureSize(mom, 0));
     bool persp = u_shadow_light[k].w > 0.5;
@@ -111,7 +111,7 @@ float shadow_moments(sampler2D mom, sampler2D bnd, int has_bounds, int k, int ki
     float v = -1.0;
     if (has_bounds == 1 && size > 0.0) {
         float bt = 2.0 * float(textureSize(bnd, 0).x);   // buffer texels across
-        v = bounds_decide(bnd, k, sc, zr, search * sc.tile.z * bt + mp.w);
+        v = bounds_decide(bnd, cmp, k, sc, zr, search * sc.tile.z * bt + mp.w);
     }
     // The reads, one per pass of a loop: with a light size, three for the
     // blockers' depth, then the visibility's at the level of the penumbra's

@@ -292,18 +292,21 @@ float light_cone(int k, float zr, float z, vec4 tile) {
 //      the most a blocker can reach (and PCSS's kernel can spread): the level
 //      covering that is the region of the tests below;
 //   2. the umbra (0) if every texel there is nearer than P;
-//   3. lit (1) if no texel there could shadow P: level 0 (2 texels around P)
-//      holds none nearer than P, and each ring out to the region's level none
-//      nearer than the depth a texel that far out must have to lie in P's cone.
-//      That depth, in the buffer's own depth (affine in 1 / z for a perspective
-//      view, in z for an orthographic one), falls off linearly with the
-//      distance rho: d_P - rho * slope. The rings are levels 0, RING_STEP, 2
-//      RING_STEP, ..., each tested against the depth at the previous one's reach
-//      (a receiver tilted by less than the cone's slope / (3 * 2^RING_STEP) still
-//      passes);
+//   3. lit (1) if no texel there could shadow P: a bilinear compare at P is fully
+//      lit (the texels within a texel), and each ring out to the region's level
+//      holds none nearer than the depth a texel that far out must have to lie
+//      in P's cone. That depth, in the buffer's own depth (affine in 1 / z for a
+//      perspective view, in z for an orthographic one), falls off linearly with
+//      the distance rho: d_P - rho * slope. The rings are levels 0, RING_STEP, 2
+//      RING_STEP, ..., each tested against the depth at the reach of the one
+//      before (the compare's: 1 texel). A receiver tilted by less than the
+//      cone's slope / (3 * 2^(RING_STEP + 1)) passes; nearer texels within the
+//      compare's texel and 1.5 texels of P (PCSS counts any nearer texel there)
+//      are not looked for: a contact shadow that thin is left to the compare.
 //   -1 where the filter must look.
-#define RING_STEP 3
-float bounds_decide(sampler2D b, int k, ShadowCoord sc, float zr, float reach) {
+#define RING_STEP 2
+float bounds_decide(sampler2D b, sampler2DShadow cmp, int k, ShadowCoord sc, float zr,
+                    float reach) {
     ivec2 s0 = textureSize(b, 0);
     float texel = 0.5 / float(s0.x);   // a buffer texel, in uv of the atlas
     int top = int(log2(float(max(s0.x, s0.y))) + 1e-3);
@@ -321,15 +324,15 @@ float bounds_decide(sampler2D b, int k, ShadowCoord sc, float zr, float reach) {
     // one pass per ring: a loop whose passes each pixel counts for itself (llvmpipe
     // runs a block's passes while any of its pixels needs one; do-while: no last
     // pass that only fails the test)
-    bool clear = true;
+    bool clear = texture(cmp, vec3(sc.uv, sc.depth)) >= 1.0;
     bool umbra = false;
     int rings = (region + RING_STEP - 1) / RING_STEP + 1;   // levels 0 .. region
     int r = 0;
     do {
         int level = min(r * RING_STEP, region);
         d = texelFetch(b, min(p0 >> level, max(s0 >> level, 1) - 1), level).rg;
-        float thr = r == 0 ? sc.depth
-                  : min(sc.depth, sc.z - slope * exp2(float((r - 1) * RING_STEP + 1)));
+        float inner = r == 0 ? 1.0 : exp2(float((r - 1) * RING_STEP + 1));   // texels
+        float thr = min(sc.depth, sc.z - slope * inner);
         clear = clear && d.x >= thr;
         umbra = level == region && d.y < sc.depth;
     } while (++r < rings);
@@ -390,7 +393,7 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
     // 0. lit or umbra from the depth bounds of the search region: no taps (an early
     // return skips the tap loops once a whole block of pixels has returned)
     if (has_bounds == 1) {
-        float decided = bounds_decide(bnd, k, sc, zr, search / texel.x + 1.0);
+        float decided = bounds_decide(bnd, cmp, k, sc, zr, search / texel.x + 1.0);
         if (decided >= 0.0) return decided;
     }
     float rmin = min(1.0 * texel.x, search);
@@ -454,7 +457,7 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, sampler2D
             : kind == FILTER_PCF ? shadow_pcf(cmp, sc, u_shadow_size[k].x, taps,
                                               tap_jitter(g_filter_world), true)
             : kind == FILTER_PCSS ? shadow_pcss(cmp, raw, bnd, has_bounds, k, sc, taps)
-            : shadow_moments(mom, bnd, has_bounds, k, kind, sc);
+            : shadow_moments(mom, bnd, cmp, has_bounds, k, kind, sc);
     if (run == 1) v = sc.depth >= 1.0 ? 1.0 : f;   // beyond the light's far plane: unshadowed
     return v;
 }
