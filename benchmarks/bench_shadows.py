@@ -5,8 +5,9 @@ Median ms/frame (readback included) for planar shadows and the shadow buffer
 filter, ``denoise``), as a ratio
 to the same scene without shadows, for a point light at (-3, 4, -2) and a
 directional light travelling along (1, -2, 1); then the cost of one
-shadow-buffer render at 1024/2048/4096, and the moment filters' prefilter (moments,
-Gaussian blur, mipmaps) per buffer render.
+shadow-buffer render at 1024/2048/4096, the moment filters' prefilter (moments,
+Gaussian blur, mipmaps) and the soft filters' depth-bounds pyramid per buffer
+render.
 
     .venv/bin/python benchmarks/bench_shadows.py [--frames 30]
 """
@@ -116,6 +117,24 @@ def main() -> None:
                     frame = Frame(r, s, s.camera, 1280, 720)
                     slots = r.feature("shadows").maps.update(frame)
                     times.append(slots[0][1].moments.ms)
+                cells.append(f"{statistics.median(times[1:]):.1f} ms")
+            print(f"| {name} | " + " | ".join(cells) + " |")
+        print()
+        # the soft filters' depth-bounds pyramid (techniques/shadows/bounds.py): made
+        # with the buffer for pcss and for the moment filters with a light size
+        print("| depth-bounds pyramid per buffer render | 1024 | 2048 |")
+        print("|---|---|---|")
+        for name, light in LIGHTS.items():
+            cells = []
+            for size in (1024, 2048):
+                times = []
+                for k in range(5):
+                    s = with_light(base, light, {"filter": "pcss", "size": size})
+                    s.lights[1].intensity = 1 + k
+                    r.prepared(s)
+                    frame = Frame(r, s, s.camera, 1280, 720)
+                    slots = r.feature("shadows").maps.update(frame)
+                    times.append(slots[0][1].bounds.ms)
                 cells.append(f"{statistics.median(times[1:]):.1f} ms")
             print(f"| {name} | " + " | ".join(cells) + " |")
 
