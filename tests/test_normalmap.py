@@ -270,3 +270,25 @@ def test_cli_from_height(tmp_path):
     assert p.returncode == 2 and "not a readable image" in p.stderr
     assert not (tmp_path / "o.png").exists()
     assert math.isfinite(float(n.sum()))
+
+
+def test_anisotropy_edit_applies_to_the_next_frame(renderer):
+    """render.anisotropy changed between frames on one renderer is the next frame's:
+    the same pixels as a fresh renderer at that setting (the normal map's filter
+    used to keep the value of the frame that loaded it)."""
+    from gloam.cli import demo_scene
+
+    s = demo_scene().model_copy(deep=True)
+    s.render.width, s.render.height, s.render.samples = 320, 180, 1
+    s.fog = None
+    sharp = renderer.render(s)
+    s.render.anisotropy = 1.0
+    soft = renderer.render(s)
+    with gloam.Renderer() as fresh:
+        expected = fresh.render(s)
+    changed = np.abs(sharp.astype(int) - soft.astype(int)).max(axis=-1) > 0
+    assert changed.mean() > 0.1  # the far ground's filtering changes
+    # a renderer's history leaves a few pixels (the ball's reflection) a level or
+    # three apart from a fresh one's, whatever the filtering
+    off = np.abs(soft.astype(int) - expected.astype(int)).max(axis=-1)
+    assert off.max() <= 3 and (off > 0).mean() < 0.005, ((off > 0).mean(), off.max())

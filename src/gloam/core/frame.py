@@ -22,6 +22,9 @@ from ..colors import srgb_to_linear
 from ..shaderlib import Plug
 from .state import PassState
 
+#: the material textures sampled with anisotropic filtering (render.anisotropy)
+FILTERED_MAPS = ("u_diffuse_map", "u_normal_map")
+
 MESH_VERTEX = "core/mesh.vert"
 
 
@@ -205,6 +208,8 @@ class Frame:
             for name, tex in b.textures.items():
                 if name in p:
                     p[name].value = units.bind(tex, name)
+                    if name in FILTERED_MAPS:  # render.anisotropy, as this frame's scene says
+                        self.renderer.set_anisotropy(tex, self.scene.render.anisotropy)
             if before_draw is not None:
                 before_draw(p, b)
             cull = ("none" if b.double_sided else "back") if per_object_culling else state.cull
