@@ -281,6 +281,7 @@ def test_anisotropy_edit_applies_to_the_next_frame(renderer):
     s = demo_scene().model_copy(deep=True)
     s.render.width, s.render.height, s.render.samples = 320, 180, 1
     s.fog = None
+    s.render.anisotropy = 8.0
     sharp = renderer.render(s)
     s.render.anisotropy = 1.0
     soft = renderer.render(s)
