@@ -61,3 +61,42 @@ def test_decisions_leave_the_filter_unchanged(renderer, monkeypatch, light, filt
         assert (diff > 1 / 255).mean() < 0.002, (diff > 1 / 255).mean()
     else:
         assert diff.mean() < 0.002 and (diff > 0.05).mean() < 0.002, (diff.mean(), diff.max())
+
+
+def _window(a: np.ndarray, r: int, op) -> np.ndarray:
+    """op (np.min or np.max) over the (2r + 1) x (2r + 1) window around each
+    element, edges repeated: separable, one axis at a time."""
+    from numpy.lib.stride_tricks import sliding_window_view
+
+    for axis in (0, 1):
+        padded = np.pad(a, [(r, r) if k == axis else (0, 0) for k in range(2)], mode="edge")
+        a = op(sliding_window_view(padded, 2 * r + 1, axis=axis), axis=-1)
+    return a
+
+
+@pytest.mark.parametrize(
+    "light, size",
+    [(POINT, 101), (SPOT, 101), (SUN, 333)],
+    ids=["point-101", "spot-101", "directional-333"],
+)
+def test_the_texel_a_lookup_reads_covers_its_reach(renderer, light, size):
+    """bounds_decide reads, for a point in buffer texel (x, y), level L's texel
+    ((x // 2) >> L, (y // 2) >> L) (clamped to the level), and counts on it to
+    bound every buffer texel within 2^(L+1): checked for each texel centre on odd
+    buffer sizes, where level 0 is not exactly half the buffer."""
+    extra = {"radius": 0.3} if light is not SUN else {"angle": 3.0}
+    s = reference({**light, **extra, "shadow": {"filter": "pcss", "size": size}})
+    renderer.render(s)
+    m = shadow_map(renderer)
+    w, h = m.texture.size
+    depth = np.frombuffer(m.texture.read(), "f4").reshape(h, w)
+    s0 = m.bounds.texture.size
+    ys, xs = np.mgrid[0:h, 0:w]
+    p0x, p0y = np.minimum(xs // 2, s0[0] - 1), np.minimum(ys // 2, s0[1] - 1)
+    for level in range(min(m.bounds.top, 4) + 1):
+        lw, lh = max(1, s0[0] >> level), max(1, s0[1] >> level)
+        got = np.frombuffer(m.bounds.texture.read(level=level), "f4").reshape(lh, lw, 2)
+        g = got[np.minimum(p0y >> level, lh - 1), np.minimum(p0x >> level, lw - 1)]
+        reach = 2 ** (level + 1)
+        assert (g[..., 0] <= _window(depth, reach, np.min) + 2**-20).all(), level
+        assert (g[..., 1] >= _window(depth, reach, np.max) - 2**-20).all(), level

@@ -96,6 +96,26 @@ def test_no_lookup_where_the_light_cannot_reach(renderer, filt):
     assert (vis[inside] < 0.5).mean() > 0.02  # a shadow inside the cone
 
 
+@pytest.mark.parametrize("filt", ["hard", "pcf"])
+def test_a_double_sided_back_face_is_lit_from_its_side(renderer, filt):
+    """A plane seen and lit from below (planes are double-sided): its underside is
+    in front of the light, so the reach gate must not call it "behind the surface"
+    (the gate reads the front's geometric normal, flipped on back faces)."""
+    s = scene(
+        render={"width": 160, "height": 90, "samples": 1},
+        camera={"position": [0, -3, 4], "target": [0, 0, 0], "fov": 50},
+        lights=[{"type": "ambient", "color": [0.05, 0.05, 0.05]},
+                {**POINT, "position": [1, -2, 1], "shadow": {"filter": filt}}],
+        objects=[{"name": "ground", "mesh": "plane", "size": 10},
+                 {"name": "box", "mesh": "cube", "position": [0, -0.8, 0], "size": 0.5}],
+    )  # fmt: skip
+    a = renderer.render_aovs(s, ["visibility", "position"])
+    under = np.isfinite(a["position"]).all(axis=-1) & (np.abs(a["position"][..., 1]) < 1e-3)
+    vis = a["visibility1"][under]
+    assert under.sum() > 5000
+    assert vis.mean() > 0.9 and (vis < 0.5).mean() < 0.1  # lit, but for the box's shadow
+
+
 def test_shadow_buffer_rendered_once_for_a_camera_only_animation(renderer):
     s = reference({**POINT, "shadow": {"filter": "pcf"}})
     s.lights.append(gloam.DirectionalLight(direction=(1, -2, 1), shadow={"filter": "hard"}))

@@ -110,8 +110,8 @@ float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_
     // prefilter's reach, u_shadow_moment.w buffer texels): no moment read
     float v = -1.0;
     if (has_bounds == 1 && size > 0.0) {
-        float bt = 2.0 * float(textureSize(bnd, 0).x);   // buffer texels across
-        v = bounds_decide(bnd, cmp, k, sc, zr, search * sc.tile.z * bt + mp.w);
+        float bt = float(textureSize(cmp, 0).x);   // buffer texels across
+        v = bounds_decide(bnd, cmp, k, sc, zr, search * sc.tile.z * bt + mp.w, mp.w);
     }
     // The reads, one per pass of a loop: with a light size, three for the
     // blockers' depth, then the visibility's at the level of the penumbra's

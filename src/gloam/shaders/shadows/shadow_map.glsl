@@ -289,8 +289,9 @@ float light_cone(int k, float zr, float z, vec4 tile) {
 //   1. the level that covers `reach` (buffer texels: the filter's whole region):
 //      if none of its texels is nearer than P, lit. Else its nearest texel
 //      bounds the blockers' depth, and the light's cone from P at that depth is
-//      the most a blocker can reach (and PCSS's kernel can spread): the level
-//      covering that is the region of the tests below;
+//      the most a blocker can reach (and PCSS's kernel can spread; plus
+//      `margin` texels, the moment prefilter's reach): the level covering that
+//      is the region of the tests below;
 //   2. the umbra (0) if every texel there is nearer than P;
 //   3. lit (1) if no texel there could shadow P: a bilinear compare at P is fully
 //      lit (the texels within a texel), and each ring out to the region's level
@@ -306,17 +307,24 @@ float light_cone(int k, float zr, float z, vec4 tile) {
 //   -1 where the filter must look.
 #define RING_STEP 2
 float bounds_decide(sampler2D b, sampler2DShadow cmp, int k, ShadowCoord sc, float zr,
-                    float reach) {
+                    float reach, float margin) {
     ivec2 s0 = textureSize(b, 0);
-    float texel = 0.5 / float(s0.x);   // a buffer texel, in uv of the atlas
-    int top = int(log2(float(max(s0.x, s0.y))) + 1e-3);
-    ivec2 p0 = ivec2(clamp(sc.uv, 0.0, 1.0) * vec2(s0));
+    ivec2 buffer = textureSize(cmp, 0);
+    float texel = 1.0 / float(buffer.x);   // a buffer texel, in uv of the atlas
+    // the top level, floor(log2(largest side)), in integers (log2 of 2047 rounds up)
+    int side = max(s0.x, s0.y);
+    int top = int(log2(float(side)));
+    top -= (side >> top) == 0 ? 1 : 0;
+    top += (side >> (top + 1)) > 0 ? 1 : 0;
+    // P's level-0 texel: its buffer texel halved (level 0 is half the buffer, the
+    // last texel of an odd side holding the leftover row or column)
+    ivec2 p0 = min(ivec2(clamp(sc.uv, 0.0, 1.0) * vec2(buffer)) >> 1, s0 - 1);
     // the level whose texels reach r buffer texels: 2^(L+1) >= r
     int outer = clamp(int(ceil(log2(max(reach, 2.0)))) - 1, 0, top);
     vec2 d = texelFetch(b, min(p0 >> outer, max(s0 >> outer, 1) - 1), outer).rg;
     if (d.x >= sc.depth) return 1.0;
     float cone = light_cone(k, zr, linear_depth(k, d.x), sc.tile) / texel;
-    int region = clamp(int(ceil(log2(max(cone, 1.5) + 1.0))) - 1, 0, outer);
+    int region = clamp(int(ceil(log2(max(cone, 1.5) + 1.0 + margin))) - 1, 0, outer);
     vec4 sz = u_shadow_size[k];
     float s = sz.y * sc.tile.z;   // the light's size in uv of the atlas (x depth)
     float slope = (u_shadow_light[k].w > 0.5 ? sz.z * sz.w / (sz.w - sz.z) : 1.0 / (sz.w - sz.z))
@@ -393,7 +401,7 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
     // 0. lit or umbra from the depth bounds of the search region: no taps (an early
     // return skips the tap loops once a whole block of pixels has returned)
     if (has_bounds == 1) {
-        float decided = bounds_decide(bnd, cmp, k, sc, zr, search / texel.x + 1.0);
+        float decided = bounds_decide(bnd, cmp, k, sc, zr, search / texel.x + 1.0, 0.0);
         if (decided >= 0.0) return decided;
     }
     float rmin = min(1.0 * texel.x, search);
@@ -439,7 +447,9 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, sampler2D
     // loop of at most one pass: llvmpipe runs both sides of a branch, but skips a
     // loop that no pixel of a block enters.
     vec4 lp = u_light_position[i];
-    bool front = dot(N, lp.xyz - P * lp.w) > 0.0;
+    // a double-sided surface's back face is lit from its own side (N is the
+    // front's geometric normal; material.glsl flips the shading normal alike)
+    bool front = dot(gl_FrontFacing ? N : -N, lp.xyz - P * lp.w) > 0.0;
     float v = front ? 1.0 : 0.0;
     int run = front && light_in_cone(i, P) ? 1 : 0;
     ShadowCoord sc = shadow_coord(k, cube, P, N);

@@ -49,10 +49,6 @@ def build(renderer, depth_texture) -> DepthBounds:
     t0 = time.perf_counter()
     dw, dh = depth_texture.size
     sizes = _levels(max(1, dw // 2), max(1, dh // 2))
-    tex = ctx.texture(sizes[0], 2, dtype="f4")
-    tex.build_mipmaps(0, len(sizes) - 1)  # allocates every level
-    tex.filter = (ctx.NEAREST_MIPMAP_NEAREST, ctx.NEAREST)
-    tex.repeat_x = tex.repeat_y = False
     depth_texture.compare_func = ""
     reduce_from_depth = renderer.programs.get(
         "core/fullscreen.vert", "shadows/bounds.frag",
@@ -66,8 +62,12 @@ def build(renderer, depth_texture) -> DepthBounds:
     previous = ctx.fbo  # bound again before the scratch targets go
     made = []
     source = depth_texture  # the plain level below the one being made
+    tex = ctx.texture(sizes[0], 2, dtype="f4")
     buf = ctx.buffer(reserve=sizes[0][0] * sizes[0][1] * 8)
     try:
+        tex.build_mipmaps(0, len(sizes) - 1)  # allocates every level
+        tex.filter = (ctx.NEAREST_MIPMAP_NEAREST, ctx.NEAREST)
+        tex.repeat_x = tex.repeat_y = False
         for level, (lw, lh) in enumerate(sizes):
             state = PassState((0, 0, lw, lh), depth_test=False)
             plain = ctx.texture((lw, lh), 2, dtype="f4")
@@ -87,6 +87,9 @@ def build(renderer, depth_texture) -> DepthBounds:
             tex.write(buf, level=level)
             source = plain
         ctx.finish()
+    except BaseException:
+        tex.release()
+        raise
     finally:
         previous.use()
         for x in made:
