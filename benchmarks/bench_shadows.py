@@ -43,6 +43,19 @@ def with_light(scene, light: dict, shadow: dict | None):
     return s
 
 
+def build_ms(r, scene, part: str) -> float:
+    """Median build time (ms, its own timer) of the shadow map's ``part`` ("moments"
+    or "bounds") over 4 buffer renders: a changed light re-renders the buffer."""
+    times = []
+    for k in range(5):
+        scene.lights[1].intensity = 1 + k
+        r.prepared(scene)
+        frame = Frame(r, scene, scene.camera, 1280, 720)
+        slots = r.feature("shadows").maps.update(frame)
+        times.append(getattr(slots[0][1], part).ms)
+    return statistics.median(times[1:])
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=30)
@@ -109,15 +122,8 @@ def main() -> None:
         for name, light in LIGHTS.items():
             cells = []
             for filt in ("vsm", "evsm", "msm"):
-                times = []
-                for k in range(5):
-                    s = with_light(base, light, {"filter": filt})
-                    s.lights[1].intensity = 1 + k
-                    r.prepared(s)
-                    frame = Frame(r, s, s.camera, 1280, 720)
-                    slots = r.feature("shadows").maps.update(frame)
-                    times.append(slots[0][1].moments.ms)
-                cells.append(f"{statistics.median(times[1:]):.1f} ms")
+                ms = build_ms(r, with_light(base, light, {"filter": filt}), "moments")
+                cells.append(f"{ms:.1f} ms")
             print(f"| {name} | " + " | ".join(cells) + " |")
         print()
         # the soft filters' depth-bounds pyramid (techniques/shadows/bounds.py): made
@@ -127,15 +133,10 @@ def main() -> None:
         for name, light in LIGHTS.items():
             cells = []
             for size in (1024, 2048):
-                times = []
-                for k in range(5):
-                    s = with_light(base, light, {"filter": "pcss", "size": size})
-                    s.lights[1].intensity = 1 + k
-                    r.prepared(s)
-                    frame = Frame(r, s, s.camera, 1280, 720)
-                    slots = r.feature("shadows").maps.update(frame)
-                    times.append(slots[0][1].bounds.ms)
-                cells.append(f"{statistics.median(times[1:]):.1f} ms")
+                ms = build_ms(
+                    r, with_light(base, light, {"filter": "pcss", "size": size}), "bounds"
+                )
+                cells.append(f"{ms:.1f} ms")
             print(f"| {name} | " + " | ".join(cells) + " |")
 
 

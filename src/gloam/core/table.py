@@ -429,7 +429,6 @@ class DrawTable:
                 raise SceneError(
                     f"{scene.source}: objects[{i}].material.texture: mesh {name} has no UVs"
                 )
-            self.r.set_anisotropy(texture, scene.render.anisotropy)
             defines["HAS_DIFFUSE_MAP"] = True
             textures["u_diffuse_map"] = texture
         if part.colors is not None:

@@ -97,21 +97,19 @@ float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_
                      int k, int kind, ShadowCoord sc) {
     vec4 mp = u_shadow_moment[k];
     vec2 texel = 1.0 / vec2(textureSize(mom, 0));
-    bool persp = u_shadow_light[k].w > 0.5;
     float size = u_shadow_size[k].y;
     float zr = linear_depth(k, sc.z);
     float z = moment_depth(k, zr) - 2e-4;   // a little bias: moments are smooth
     float top = mp.z;
-    // the footprint of the light on the near plane: the widest region a blocker
-    // can be in
-    float near = u_shadow_size[k].z;
-    float search = persp ? size * (zr - near) / (zr * near) : size * (zr - near);
+    // the footprint of the light on the near plane (uv of the atlas): the widest
+    // region a blocker can be in
+    float search = light_cone(k, zr, u_shadow_size[k].z, sc.tile);
     // lit or umbra from the depth bounds of the search region (the margin: the
     // prefilter's reach, u_shadow_moment.w buffer texels): no moment read
     float v = -1.0;
     if (has_bounds == 1 && size > 0.0) {
         float bt = float(textureSize(cmp, 0).x);   // buffer texels across
-        v = bounds_decide(bnd, cmp, k, sc, zr, search * sc.tile.z * bt + mp.w, mp.w);
+        v = bounds_decide(bnd, cmp, k, sc, zr, search * bt + mp.w, mp.w);
     }
     // The reads, one per pass of a loop: with a light size, three for the
     // blockers' depth, then the visibility's at the level of the penumbra's
@@ -124,7 +122,7 @@ float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_
     // 1/8 and 1/64 of it) and the finest that sees blockers is used (a wider one
     // mixes in the blockers of neighbouring shadows).
     int reads = (v >= 0.0 ? 0 : size > 0.0 ? 4 : 1) * RUNTIME_ONE;
-    float search_texels = search * sc.tile.z / texel.x;
+    float search_texels = search / texel.x;
     // a bilinear read at level L spans 2^(L+1) texels: a disc of diameter 2r
     // wants L = log2(r)
     float ls = clamp(log2(max(search_texels, 1.0)), 0.0, top);
@@ -151,8 +149,8 @@ float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_
         }
         if (lit < 0.98) {   // the penumbra's width picks the visibility's level
             float zbl = mr.x + zb * (mr.y - mr.x);
-            float w = persp ? size * (zr - zbl) / (zbl * zr) : size * (zr - zbl);
-            lod = clamp(log2(max(w * sc.tile.z / texel.x, 1.0)), 0.0, top);
+            float w = light_cone(k, zr, zbl, sc.tile);
+            lod = clamp(log2(max(w / texel.x, 1.0)), 0.0, top);
         }
     } while (++pass < reads);
     return v >= 0.0 ? v : moments_visibility(m, kind, z, mp.x);

@@ -416,8 +416,8 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
         vec2 uv = clamp_tile(sc.uv + rho * dir, sc.tile, texel);
         float d = textureLod(raw, uv, 0.0).r;
         float zt = linear_depth(k, d);
-        float cone = (persp ? size * (zr - zt) / (zr * zt) : size * (zr - zt)) * sc.tile.z;
-        cone = max(cone, 1.5 * texel.x);   // an ideal (zero-size) light: a hard shadow
+        // an ideal (zero-size) light: a hard shadow
+        float cone = max(light_cone(k, zr, zt, sc.tile), 1.5 * texel.x);
         if (d < sc.depth && rho <= cone) {
             float wt = rho * rho;
             wsum += wt;
@@ -496,39 +496,23 @@ float shadow_slot(sampler2DShadow cmp, sampler2D raw, sampler2D mom, sampler2D b
 void slot_result(int i, float v, float pixel, bool stochastic);
 #define STOCHASTIC(kind) ((kind) == FILTER_PCF || (kind) == FILTER_PCSS)
 
+// slot k's lookup handed to slot_result: one literal slot (## pastes k into the
+// slot's sampler and define names)
+#define SHADOW_MAP_SLOT(k) g_filter_world = 0.0; slot_result(SHADOW_LIGHT_##k, shadow_slot(u_shadow_cmp_##k, u_shadow_raw_##k, u_shadow_moments_##k, u_shadow_bounds_##k, SHADOW_BOUNDS_##k, k, SHADOW_FILTER_##k, SHADOW_CUBE_##k, SHADOW_SOFT_##k, SHADOW_LIGHT_##k, P, N), pixel, STOCHASTIC(SHADOW_FILTER_##k));
+
 void shadow_map_slots(vec3 P, vec3 N, float pixel) {
     g_pixel_world = pixel;
 #if SHADOW_SLOTS > 0
-    g_filter_world = 0.0;
-    slot_result(SHADOW_LIGHT_0, shadow_slot(u_shadow_cmp_0, u_shadow_raw_0, u_shadow_moments_0,
-                u_shadow_bounds_0, SHADOW_BOUNDS_0, 0,
-                SHADOW_FILTER_0, SHADOW_CUBE_0, SHADOW_SOFT_0,
-                SHADOW_LIGHT_0, P, N), pixel,
-                STOCHASTIC(SHADOW_FILTER_0));
+    SHADOW_MAP_SLOT(0)
 #endif
 #if SHADOW_SLOTS > 1
-    g_filter_world = 0.0;
-    slot_result(SHADOW_LIGHT_1, shadow_slot(u_shadow_cmp_1, u_shadow_raw_1, u_shadow_moments_1,
-                u_shadow_bounds_1, SHADOW_BOUNDS_1, 1,
-                SHADOW_FILTER_1, SHADOW_CUBE_1, SHADOW_SOFT_1,
-                SHADOW_LIGHT_1, P, N), pixel,
-                STOCHASTIC(SHADOW_FILTER_1));
+    SHADOW_MAP_SLOT(1)
 #endif
 #if SHADOW_SLOTS > 2
-    g_filter_world = 0.0;
-    slot_result(SHADOW_LIGHT_2, shadow_slot(u_shadow_cmp_2, u_shadow_raw_2, u_shadow_moments_2,
-                u_shadow_bounds_2, SHADOW_BOUNDS_2, 2,
-                SHADOW_FILTER_2, SHADOW_CUBE_2, SHADOW_SOFT_2,
-                SHADOW_LIGHT_2, P, N), pixel,
-                STOCHASTIC(SHADOW_FILTER_2));
+    SHADOW_MAP_SLOT(2)
 #endif
 #if SHADOW_SLOTS > 3
-    g_filter_world = 0.0;
-    slot_result(SHADOW_LIGHT_3, shadow_slot(u_shadow_cmp_3, u_shadow_raw_3, u_shadow_moments_3,
-                u_shadow_bounds_3, SHADOW_BOUNDS_3, 3,
-                SHADOW_FILTER_3, SHADOW_CUBE_3, SHADOW_SOFT_3,
-                SHADOW_LIGHT_3, P, N), pixel,
-                STOCHASTIC(SHADOW_FILTER_3));
+    SHADOW_MAP_SLOT(3)
 #endif
 }
 #endif

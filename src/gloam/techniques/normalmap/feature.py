@@ -57,7 +57,6 @@ class NormalMapFeature(Feature):
             raise SceneError(
                 f"{scene.source}: objects[{index}].material.{key}: mesh {name} has no UVs"
             )
-        self.renderer.set_anisotropy(tex, scene.render.anisotropy)
         defines: dict[str, object] = {"HAS_NORMAL_MAP": True}
         mesh = None
         if mat.normal_space == "object":
