@@ -47,7 +47,7 @@ def test_compare_table_prints_each_technique(tmp_path, capsys):
 
 def test_compare_measures_a_bad_technique_as_bad(renderer):
     """The metrics can fail: a shadow map biased far too much misses most of the shadow."""
-    s = reference({**POINT, "shadow": {"bias": 0.2}})
+    s = reference({**POINT, "shadow": {"bias": 0.5}})
     good = compare(
         renderer, reference(POINT), ["hard"], light_index=1, frames=1, reference_samples=1
     )

@@ -108,7 +108,7 @@ def test_from_renderer_matches_and_reuses_the_bvh(renderer):
     s = cube_scene({"type": "point", "position": [0, 4, 0]})
     bvh = SceneBVH(s)
     assert bvh.triangle_count == 2 + 12
-    assert bvh.epsilon == pytest.approx(1e-4 * math.sqrt(20**2 + 1 + 20**2))
+    assert bvh.epsilon == pytest.approx(2.0**-16 * 10)  # the floor's half size
     v = visibility_from_renderer(renderer, s, 1, width=40, height=30, bvh=bvh)
     assert v.shape == (30, 40)
     assert (v == 0).any() and (v == 1).any()

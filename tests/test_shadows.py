@@ -275,3 +275,65 @@ def test_a_thin_slab_ground_is_left_out_of_the_fit_too(renderer):
     pos = renderer.render_aovs(s, ["position"])["position"]
     m = compare_visibility(vis, ref, np.abs(pos[..., 1]) < 1e-3)
     assert m["iou"] >= 0.97, m
+
+
+def test_point_and_spot_views_fit_the_casters_and_their_penumbra():
+    """A point or spot light's buffer is one perspective view fitted to the casters
+    (the ground left out): every caster corner lies inside its cone with the
+    penumbra's margin to spare, over seeded boxes and lights; a point light whose
+    casters fill more than POINT_SINGLE_VIEW_FOV keeps the six-view cube."""
+    import math
+
+    from gloam.techniques.shadows.maps import (
+        POINT_SINGLE_VIEW_FOV,
+        _corners,
+        caster_cone,
+        light_frustum,
+    )
+
+    rng = np.random.default_rng(5)
+    for _ in range(40):
+        lo = rng.uniform(-1, 1, 3)
+        box = (lo, lo + rng.uniform(0.05, 1.5, 3))
+        pos = rng.normal(size=3)
+        pos = pos / np.linalg.norm(pos) * rng.uniform(3, 8)
+        radius = float(rng.uniform(0, 0.8))
+        light = gloam.PointLight(position=tuple(pos), radius=radius)
+        axis, half = caster_cone(light, [box], 2048)
+        d = _corners(*box) - pos
+        dist = np.linalg.norm(d, axis=1)
+        ang = np.arccos(np.clip(d @ axis / dist, -1, 1))
+        nearest = float(np.linalg.norm(np.maximum(np.maximum(box[0] - pos, 0), pos - box[1])))
+        # a receiver behind the box is in its penumbra at most radius / nearest
+        # (tangent) off the box's outline, as seen from the light's centre
+        assert ang.max() + math.atan(radius / nearest) <= half + 1e-9
+        fr = light_frustum(light, 2048, [box], [])
+        assert len(fr.views) == (1 if math.degrees(2 * half) <= POINT_SINGLE_VIEW_FOV else 6)
+    # a box around the light: no cone, the cube
+    light = gloam.PointLight(position=(0.0, 0.0, 0.0), radius=0.1)
+    box = (np.full(3, -2.0), np.full(3, 2.0))
+    assert caster_cone(light, [box], 2048) is None
+    assert len(light_frustum(light, 2048, [box], []).views) == 6
+
+
+@pytest.mark.parametrize("light", [POINT, SPOT], ids=["point", "spot"])
+def test_fitted_perspective_view_matches_ray_traced(renderer, light):
+    """With the view fitted to the casters, the hard shadow still matches the
+    ray-traced one (nothing cut at the view's edge), and a soft light's penumbra
+    is not cut off where the view ends."""
+    from gloam.techniques.shadows.metrics import compare_visibility
+    from gloam.techniques.shadows.raytraced import visibility_from_renderer
+
+    s = reference({**light, "shadow": {"filter": "hard", "size": 1024}})
+    vis = renderer.render_aovs(s, ["visibility"])["visibility1"]
+    ref = visibility_from_renderer(renderer, s, 1, samples=1)
+    mask = ground_mask(renderer, s)
+    m = compare_visibility(vis, ref, mask)
+    assert m["iou"] >= 0.95, m
+    soft = reference({**light, "radius": 0.6, "shadow": {"filter": "pcss", "size": 1024}})
+    vis = renderer.render_aovs(soft, ["visibility"])["visibility1"]
+    ref = visibility_from_renderer(renderer, soft, 1, samples=64, seed=2)
+    # the reference's penumbra, wherever it reaches: gloam shadows it too (0.996
+    # measured; a view cut at the casters' outline leaves the outer half lit)
+    pen = mask & (ref < 0.9)
+    assert (vis[pen] < 0.97).mean() > 0.98

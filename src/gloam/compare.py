@@ -185,8 +185,9 @@ def compare(
         image = renderer.render(s, **kw)
         vis = renderer.render_aovs(s, ["visibility"], **kw)[key]
         metrics = compare_visibility(vis, ref_vis, mask)
+        counts = ("penumbra_pixels", "umbra_pixels")
         metrics.update(
-            {k: v for k, v in soft_metrics(vis, ref_vis, mask).items() if k != "penumbra_pixels"}
+            {k: v for k, v in soft_metrics(vis, ref_vis, mask).items() if k not in counts}
         )
         diff = difference_image(vis, ref_vis)
         diff[~mask] = (0, 0, 0)  # not judged

@@ -175,6 +175,7 @@ def soft_metrics(vis: np.ndarray, ref: np.ndarray, mask: np.ndarray) -> dict[str
         "grain": float(hf[pen_ref].mean()) if n_ref else 0.0,
         "bleed": float((v[umbra] > 0.2).mean()) if umbra.any() else 0.0,
         "penumbra_pixels": n_ref,
+        "umbra_pixels": int(umbra.sum()),
     }
 
 

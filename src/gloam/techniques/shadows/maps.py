@@ -117,7 +117,7 @@ class LightFrustum:
 
 
 def fit_bounds(light, casters, bounds):
-    """The caster bounds a directional light's view is fitted to: without floors.
+    """The caster bounds a light's view is fitted to: without floors.
 
     A flat caster (a ``plane``, or a box thin along an axis) that faces the light
     with every other caster on its lit side (a ground) can shadow nothing but what
@@ -125,11 +125,11 @@ def fit_bounds(light, casters, bounds):
     leaving it out of the fit spends the buffer's texels on the objects instead of
     the whole ground. Ground points outside the fitted view are unshadowed
     (shadow_map.glsl), which is exact: no caster is above them."""
-    if light.type != "directional" or len(casters) < 2:
+    if len(casters) < 2:
         return bounds
     from ...lights import homogeneous_light
 
-    towards = homogeneous_light(light)[:3]
+    lh = homogeneous_light(light)
     lo = np.array([b[0] for b in bounds], float)
     hi = np.array([b[1] for b in bounds], float)
     ext = hi - lo
@@ -140,33 +140,90 @@ def fit_bounds(light, casters, bounds):
     corners = lo[:, None, :] + ext[:, None, :] * _CORNER_BITS  # (N, 8, 3)
     keep = []
     for k, (d, b) in enumerate(zip(casters, bounds, strict=True)):
-        p = _floor_plane(d, b, towards) if thin[k] or planes[k] else None
+        p = _floor_plane(d, b, lh) if thin[k] or planes[k] else None
         if p is not None:
-            side = corners @ p[:3] + p[3] >= -1e-6  # (N, 8)
+            # every other caster on its lit side; a box may sink into it by a tenth
+            # of its height (an object resting on a floor: a tilted torus's box
+            # reaches below it, the object hardly)
+            h = corners @ p[:3] + p[3]  # (N, 8)
+            side = h.min(axis=1) >= -1e-6 - 0.1 * np.maximum(h.max(axis=1), 0.0)
             side[k] = True
             if side.all():
-                continue  # every other caster is on its lit side: a floor
+                continue  # a floor
         keep.append(b)
     return keep or bounds
 
 
-def _floor_plane(draw, bounds, towards):
+def _floor_plane(draw, bounds, light_h):
     """The lit face's plane of a flat caster facing the light (a ``plane``
-    primitive, or anything whose world box is thin along an axis), else None."""
+    primitive, or anything whose world box is thin along an axis), else None.
+    ``light_h``: the light as (x, y, z, w) (:func:`gloam.lights.homogeneous_light`)."""
     if isinstance(draw.obj.mesh, str) and draw.obj.mesh == "plane":
         from .planar import receiver_plane
 
         p = receiver_plane(draw.model)
-        return p if p[:3] @ towards > 0 else None
+        return p if p @ light_h > 0 else None
     lo, hi = bounds
     ext = hi - lo
     a = int(np.argmin(ext))
-    if ext[a] > 1e-3 * ext.max() or abs(towards[a]) < 1e-6:
+    if ext[a] > 1e-3 * ext.max():
         return None
+    top_side = light_h[a] - hi[a] * light_h[3]  # the light's side of the top face
+    low_side = light_h[a] - lo[a] * light_h[3]
+    if top_side > 1e-6 * max(1.0, abs(light_h[a])):
+        n_a, top = 1.0, hi[a]
+    elif low_side < -1e-6 * max(1.0, abs(light_h[a])):
+        n_a, top = -1.0, lo[a]
+    else:
+        return None  # the light is edge-on, or inside the slab
     n = np.zeros(3)
-    n[a] = 1.0 if towards[a] > 0 else -1.0
-    top = hi[a] if n[a] > 0 else lo[a]
-    return np.array([*n, -n[a] * top])
+    n[a] = n_a
+    return np.array([*n, -n_a * top])
+
+
+#: the widest one-view buffer a point light gets (degrees): casters seen within it
+#: from the light take one perspective view fitted to them instead of the cube
+POINT_SINGLE_VIEW_FOV = 90.0
+
+
+def caster_cone(light, casters, size: int) -> tuple[np.ndarray, float] | None:
+    """The cone from a point or spot light's centre that holds what its buffer must
+    see: every caster box (already :func:`fit_bounds`), widened by the penumbra
+    the light's disc throws past the casters' outline (a receiver behind a
+    caster at distance d is shadowed up to radius / d off its silhouette, in
+    tangent of the angle seen from the light) and by the filters' reach (16
+    texels). (unit axis, half-angle in radians), or None where the casters
+    surround the light (a box around it, or one within its radius)."""
+    pos = np.asarray(light.position, float)
+    pts = np.concatenate([_corners(lo, hi) for lo, hi in casters]) - pos
+    dist = np.linalg.norm(pts, axis=1)
+    to_box = min(
+        float(np.linalg.norm(np.maximum(np.maximum(lo - pos, 0), pos - hi))) for lo, hi in casters
+    )
+    radius = float(light.radius)
+    if to_box <= max(radius, 1e-6) or (dist <= 1e-9).any():
+        return None
+    u = pts / dist[:, None]
+    axis = u.sum(axis=0)
+    if np.linalg.norm(axis) < 1e-6:
+        return None
+    axis /= np.linalg.norm(axis)
+    # the cone around the mean direction that holds every corner, its axis then
+    # turned toward the farthest corner while that narrows it
+    half = float(np.arccos(np.clip(u @ axis, -1, 1)).max())
+    for _ in range(8):
+        far = u[int(np.argmin(u @ axis))]
+        trial = axis + far * 0.25 * half
+        trial /= np.linalg.norm(trial)
+        t_half = float(np.arccos(np.clip(u @ trial, -1, 1)).max())
+        if t_half >= half:
+            break
+        axis, half = trial, t_half
+    if half >= math.radians(80.0):
+        return None
+    margin = math.atan(radius / to_box)
+    half = math.atan(math.tan(half + margin) * (1.0 + 32.0 / size))
+    return axis, max(half, math.radians(0.25))  # a caster of no size: still a view
 
 
 def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
@@ -238,16 +295,30 @@ def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
         float(np.linalg.norm(_corners(lo, hi) - pos, axis=1).max()) for lo, hi in casters
     )
     caster_range = (float(near), float(min(caster_far * 1.05 + 1e-3, far)))
+    cone = caster_cone(light, casters, size)
     if light.type == "spot":
-        axis = np.asarray(light.axis(), float)
         fov = min(2 * light.outer + 2.0, 179.0)
+        axis = np.asarray(light.axis(), float)
+    else:
+        fov = 180.0
+    if cone is not None and math.degrees(2 * cone[1]) < fov and (
+        light.type == "spot" or math.degrees(2 * cone[1]) <= POINT_SINGLE_VIEW_FOV
+    ):
+        # one view fitted to the casters: texels spent where shadows can fall
+        # (receivers outside it are unshadowed: no caster lies in their direction)
+        axis, fov = cone[0], math.degrees(2 * cone[1])
+    if fov < 180.0:
         view = look_at(pos, pos + axis, _any_up(axis))
-        proj = perspective(fov, 1.0, near, far)
+        # the near plane cuts the view axis: the closest caster can be as near as
+        # its distance x cos(half-angle) along it
+        near1 = max(min(to_box) * math.cos(math.radians(fov / 2)) * 0.95, far * 1e-3, 1e-3)
+        caster_range = (float(near1), caster_range[1])
+        proj = perspective(fov, 1.0, near1, far)
         half = math.tan(math.radians(fov) / 2)
         return LightFrustum(
             [ShadowView(view, proj, (0, 0, 1, 1), (0, 0, size, size))],
             True,
-            near,
+            near1,
             far,
             2 * half / size,
             light.radius / (2 * half),

@@ -25,8 +25,13 @@ the same seed gives identical output.
 
 Self-intersection: a shadow ray starts at ``P + epsilon * N`` (``N`` the unit
 normal from the AOV pass, which faces the viewer on double-sided surfaces) and
-stops ``epsilon`` short of the light, with ``epsilon = 1e-4`` times the
-diagonal of the shadow casters' bounding box (:attr:`SceneBVH.epsilon`). A
+stops ``epsilon`` short of the light, with ``epsilon = 2^-16`` (1.5e-5) times
+the largest coordinate of the shadow casters' bounding box (at least 1), about
+128 float32 steps of the largest coordinate Embree works in
+(:attr:`SceneBVH.epsilon`). It is that small because it is an error of its own:
+lifting a receiver by ``epsilon`` moves every shadow edge on it by
+``epsilon / tan(elevation)`` and misses contact shadows (``1e-4`` of a 30-unit
+floor's diagonal moved the soft-shadow family's edges by 0.2 pixel). A
 surface facing away from the light is therefore shadowed by itself, as a
 physical surface is; it is not special-cased. Occluders closer than
 ``epsilon`` to the receiver are missed. ``N`` is the interpolated shading
@@ -52,8 +57,8 @@ from ...scene import Scene, world_matrices
 RAYS_PER_CALL = 1 << 20
 #: ray length for directional lights (float32-safe "infinity")
 FAR = 1e30
-#: epsilon relative to the diagonal of the scene's bounding box
-RELATIVE_EPSILON = 1e-4
+#: epsilon relative to the largest coordinate (at least 1) of the scene's bounding box
+RELATIVE_EPSILON = 2.0**-16
 
 
 class SceneBVH:
@@ -65,7 +70,7 @@ class SceneBVH:
     object's ``fit`` applied.
 
     ``epsilon``: the ray offset (see the module docstring); ``None`` picks
-    ``1e-4 x`` the bounding-box diagonal (``1e-4`` for an empty scene).
+    ``RELATIVE_EPSILON x`` the bounding box's largest coordinate, at least 1.
     """
 
     def __init__(self, scene: Scene, epsilon: float | None = None) -> None:
@@ -92,12 +97,12 @@ class SceneBVH:
         if len(self.indices):
             used = self.vertices[self.indices.ravel()].astype(np.float64)
             self.bounds = (used.min(axis=0), used.max(axis=0))
-            diag = float(np.linalg.norm(self.bounds[1] - self.bounds[0]))
+            extent = float(np.abs(np.concatenate(self.bounds)).max())
         else:
             self.bounds = (np.zeros(3), np.zeros(3))
-            diag = 0.0
+            extent = 0.0
         if epsilon is None:
-            epsilon = RELATIVE_EPSILON * diag if diag > 0 else RELATIVE_EPSILON
+            epsilon = RELATIVE_EPSILON * max(extent, 1.0)
         #: ray-origin offset along the normal and shortening at the light, world units
         self.epsilon = float(epsilon)
         self._scene = None
