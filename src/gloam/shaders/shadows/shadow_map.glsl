@@ -203,6 +203,7 @@ struct ShadowCoord {
     float depth;   // light depth of P in [0, 1]
     vec4 tile;     // atlas tile: offset xy, scale zw
     float z;       // linear light-space depth of P (world units)
+    vec2 grad;     // d(depth) / d(uv) of the receiver's tangent plane (receiver_plane)
 };
 
 float linear_depth(int k, float d) {
@@ -245,6 +246,43 @@ vec4 cube_ndc(int k, vec3 D, out vec4 tile) {
     return vec4(st / ma, (f + n) / (f - n) - 2.0 * f * n / ((f - n) * ma), 1.0);
 }
 
+// (atlas uv, buffer depth) of a world point in slot k's view; the tile of a
+// point light's face in `tile`
+vec3 shadow_uvd(int k, int cube, vec3 X, out vec4 tile) {
+    vec4 c;
+    tile = vec4(0.0, 0.0, 1.0, 1.0);
+    if (cube == 1) c = cube_ndc(k, X - u_shadow_light[k].xyz, tile);
+    else c = u_shadow_matrix[CUBE_VIEWS * k] * vec4(X, 1.0);
+    c.xyz /= c.w;
+    return vec3(tile.xy + (c.xy * 0.5 + 0.5) * tile.zw, c.z * 0.5 + 0.5);
+}
+
+// The receiver-plane depth (Isidoro, "Shadow Mapping: GPU-based Tips and
+// Techniques", GDC 2006): the depth the buffer would hold on P's tangent plane,
+// as a gradient in atlas uv. A filter tap at uv compares against
+// depth + grad . (uv - P's uv): a plane's buffer depth is exactly affine in uv
+// (1 / z is affine in a perspective view's uv, and the depth affine in 1 / z),
+// so a flat receiver tilted in the light's view does not shadow itself under a
+// wide kernel (with a constant compare depth, the half of the kernel where the
+// floor is nearer than P counts as blockers: a fitted view's axis is tilted to
+// the floor, and PCSS's penumbrae came out a third too dark). From two points of
+// the plane `e` world units from Po; 0 where they fall on another cube face or
+// the plane is seen edge-on.
+vec2 receiver_plane(int k, int cube, vec3 Po, vec3 N, float e, ShadowCoord sc) {
+    vec3 t1 = normalize(cross(N, abs(N.y) < 0.9 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0)));
+    vec3 t2 = cross(N, t1);
+    vec4 ta, tb;
+    vec3 p0 = vec3(sc.uv, sc.z);
+    vec3 a = shadow_uvd(k, cube, Po + t1 * e, ta) - p0;
+    vec3 b = shadow_uvd(k, cube, Po + t2 * e, tb) - p0;
+    float det = a.x * b.y - a.y * b.x;
+    bool same = ta == sc.tile && tb == sc.tile;
+    // edge-on (the plane spans less than 1/64 of e's texels in uv): no gradient
+    float span = length(a.xy) + length(b.xy);
+    if (!same || abs(det) < 1e-4 * span * span) return vec2(0.0);
+    return vec2(b.y * a.z - a.y * b.z, a.x * b.z - b.x * a.z) / det;
+}
+
 ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized) {
     float n_len = length(N_unnormalized);
     vec3 N = N_unnormalized / n_len;
@@ -268,12 +306,23 @@ ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized) {
     sc.uv = sc.tile.xy + (c.xy * 0.5 + 0.5) * sc.tile.zw;
     sc.depth = c.z * 0.5 + 0.5 - u_shadow_params[k].x;
     sc.z = c.z * 0.5 + 0.5;   // PCSS: made linear there (linear_depth)
+    sc.grad = receiver_plane(k, cube, P + N * offset, N, offset + u_shadow_texel[k] * dist * 4.0,
+                             sc);
     return sc;
 }
 
 // keep filter taps inside the view's atlas tile (half a texel in)
 vec2 clamp_tile(vec2 uv, vec4 tile, vec2 texel) {
     return clamp(uv, tile.xy + 0.5 * texel, tile.xy + tile.zw - 0.5 * texel);
+}
+
+// a depth tap's uv: inside a point light's atlas tile (a neighbouring tile is
+// another view); a one-view buffer's taps may leave it, where its samplers'
+// border reads depth 1, unshadowed (maps.py: the view is fitted to the casters,
+// so nothing casts out there; clamped, a tap would repeat the edge's texel, a
+// floor nearer than P on one side, far from the tap: a false blocker)
+vec2 depth_tap(vec2 uv, vec4 tile, vec2 texel) {
+    return tile.z < 1.0 ? clamp_tile(uv, tile, texel) : uv;
 }
 
 // The width (uv of the atlas) of the cone from a receiver at linear depth zr to the
@@ -371,8 +420,8 @@ float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int t
         // (a) the taps cover the whole disc evenly, so the expected value is the
         // disc's exact average (a Poisson set's outer rim is never reached)
         float rho = sqrt((float(t) + j) / float(n));
-        vec2 uv = clamp_tile(sc.uv + dir * (rho * radius_texels) * texel, sc.tile, texel);
-        sum += texture(cmp, vec3(uv, sc.depth));
+        vec2 uv = depth_tap(sc.uv + dir * (rho * radius_texels) * texel, sc.tile, texel);
+        sum += texture(cmp, vec3(uv, sc.depth + dot(sc.grad, uv - sc.uv)));
         dir = GOLDEN_TURN * dir;
     }
     return sum / float(max(n, 1));
@@ -413,12 +462,12 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
     float grow = pow(ratio, 1.0 / float(taps));   // radius ratio of successive taps
     float rho = rmin * sqrt(grow);                 // tap t at rmin * ratio^((t + 0.5) / taps)
     for (int t = 0; t < taps; ++t) {
-        vec2 uv = clamp_tile(sc.uv + rho * dir, sc.tile, texel);
+        vec2 uv = depth_tap(sc.uv + rho * dir, sc.tile, texel);
         float d = textureLod(raw, uv, 0.0).r;
         float zt = linear_depth(k, d);
         // an ideal (zero-size) light: a hard shadow
         float cone = max(light_cone(k, zr, zt, sc.tile), 1.5 * texel.x);
-        if (d < sc.depth && rho <= cone) {
+        if (d < sc.depth + dot(sc.grad, uv - sc.uv) && rho <= cone) {
             float wt = rho * rho;
             wsum += wt;
             zsum += wt * zt;

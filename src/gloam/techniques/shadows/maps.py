@@ -452,6 +452,8 @@ class ShadowMaps:
             repeat_x=False,
             repeat_y=False,
         )
+        if len(fr.views) == 1:  # outside a one-view buffer: depth 1, unshadowed
+            cmp.border_color = raw.border_color = (1.0, 1.0, 1.0, 1.0)
         prog = self.r.programs.get("core/depth.vert", "core/depth.frag")
         fbo.use()
         fbo.clear(depth=1.0)  # the lecture: initialize each element to 1.0
