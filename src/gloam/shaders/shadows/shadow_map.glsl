@@ -37,7 +37,8 @@
 // refinement: a search tap counts as a blocker only if it lies inside the cone
 // from P to the light at its own depth (plain PCSS averages every nearer texel
 // of the search disc, which widens penumbrae; measured against the ray-traced
-// reference this brings the widths from +50 % to within a pixel).
+// reference this brings the widths from +50 % to within a pixel). And every tap
+// of PCF and PCSS compares against the receiver's tangent plane (receiver_plane).
 #ifndef SHADOW_SLOTS
 #define SHADOW_SLOTS 0
 #endif
@@ -283,7 +284,7 @@ vec2 receiver_plane(int k, int cube, vec3 Po, vec3 N, float e, ShadowCoord sc) {
     return vec2(b.y * a.z - a.y * b.z, a.x * b.z - b.x * a.z) / det;
 }
 
-ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized) {
+ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized, bool plane) {
     float n_len = length(N_unnormalized);
     vec3 N = N_unnormalized / n_len;
     vec4 light = u_shadow_light[k];
@@ -306,8 +307,10 @@ ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized) {
     sc.uv = sc.tile.xy + (c.xy * 0.5 + 0.5) * sc.tile.zw;
     sc.depth = c.z * 0.5 + 0.5 - u_shadow_params[k].x;
     sc.z = c.z * 0.5 + 0.5;   // PCSS: made linear there (linear_depth)
-    sc.grad = receiver_plane(k, cube, P + N * offset, N, offset + u_shadow_texel[k] * dist * 4.0,
-                             sc);
+    // the tap filters' receiver plane (`plane` is a literal per slot: no cost elsewhere)
+    sc.grad = plane ? receiver_plane(k, cube, P + N * offset, N,
+                                     offset + u_shadow_texel[k] * dist * 4.0, sc)
+                    : vec2(0.0);
     return sc;
 }
 
@@ -501,7 +504,7 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, sampler2D
     bool front = dot(gl_FrontFacing ? N : -N, lp.xyz - P * lp.w) > 0.0;
     float v = front ? 1.0 : 0.0;
     int run = front && light_in_cone(i, P) ? 1 : 0;
-    ShadowCoord sc = shadow_coord(k, cube, P, N);
+    ShadowCoord sc = shadow_coord(k, cube, P, N, kind == FILTER_PCF || kind == FILTER_PCSS);
     // outside a one-view buffer (a directional view fitted to the casters): lit
     vec2 inside = step(vec2(0.0), sc.uv) * step(sc.uv, vec2(1.0));
     if (cube == 0 && inside.x * inside.y == 0.0) run = 0;
