@@ -229,8 +229,16 @@ def test_pcss_contact_hardening_like_the_reference(renderer, light):
     got, want = widths(v), widths(ref)
     assert got[0] < got[1] < got[2], (got, want)
     assert got[2] >= got[0] + 3, (got, want)  # measurably wider far from the contact
-    for g, r in zip(got, want, strict=True):
-        assert abs(g - r) <= max(2.0, 0.4 * r), (got, want)
+    # and like the reference's at each distance: the mean |V - V_ref| across the
+    # reference's penumbra there (a count of pixels between 0.05 and 0.95 would
+    # turn on the faint tails; PCF's fixed width is off by 0.11-0.26 here, pcss
+    # 0.02-0.07)
+    for d in (0.4, 1.4, 2.4):
+        col = int(np.argmin(np.abs(x - (-1.4 + d))))
+        cols = [col - 1, col, col + 1]
+        pen = side[:, None] & (ref[:, cols] > 0.02) & (ref[:, cols] < 0.98)
+        err = float(np.abs(v[:, cols] - ref[:, cols])[pen].mean())
+        assert err <= 0.1, (d, err, got, want)
 
 
 def test_pcss_with_an_ideal_light_is_a_hard_shadow(renderer):

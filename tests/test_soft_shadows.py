@@ -35,8 +35,8 @@ def test_pcss_finds_its_blockers(family_results):
     """The defect this replaced: blocker searches that miss (no shadow where the
     reference has an umbra, stippled rims), and a tilted floor shadowing itself
     under the kernel (a third too dark). Measured here, worst of six scenes:
-    bleed 0.00, pen_mae 0.072 (a sun over a pole: a one-pixel penumbra), area
-    0.70-1.25 (the issue's target: pen_mae 0.06, area 0.75-1.33)."""
+    bleed 0.00, pen_mae 0.061 (a sun over a pole: a one-pixel penumbra), area
+    0.79-1.34 (the issue's target: pen_mae 0.06, area 0.75-1.33)."""
     rows = family_results["pcss"]
     assert max(m["bleed"] for m in rows) <= 0.01
     assert max(m["pen_mae"] for m in rows) <= 0.08

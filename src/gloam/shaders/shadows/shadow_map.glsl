@@ -38,7 +38,9 @@
 // from P to the light at its own depth (plain PCSS averages every nearer texel
 // of the search disc, which widens penumbrae; measured against the ray-traced
 // reference this brings the widths from +50 % to within a pixel). And every tap
-// of PCF and PCSS compares against the receiver's tangent plane (receiver_plane).
+// of PCF and PCSS compares against the receiver's tangent plane (receiver_plane),
+// and the search runs more passes where it found nothing but the bounds could
+// not rule a blocker out (the outer penumbra).
 #ifndef SHADOW_SLOTS
 #define SHADOW_SLOTS 0
 #endif
@@ -430,6 +432,10 @@ float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int t
     return sum / float(max(n, 1));
 }
 
+// blocker-search passes at most (shadow_pcss)
+#ifndef SEARCH_PASSES
+#define SEARCH_PASSES 3
+#endif
 // Light size as seen from the shadow map, for PCSS (u_shadow_size.y):
 // orthographic: tan(angle / 2) in world units per unit depth, divided by the
 // view width (uv per world unit); perspective: light radius / view width at unit
@@ -461,23 +467,36 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
     float a0 = 6.2831853 * shadow_noise();
     float wsum = 0.0;
     float zsum = 0.0;
-    vec2 dir = vec2(cos(a0), sin(a0));
     float grow = pow(ratio, 1.0 / float(taps));   // radius ratio of successive taps
-    float rho = rmin * sqrt(grow);                 // tap t at rmin * ratio^((t + 0.5) / taps)
-    for (int t = 0; t < taps; ++t) {
-        vec2 uv = depth_tap(sc.uv + rho * dir, sc.tile, texel);
-        float d = textureLod(raw, uv, 0.0).r;
-        float zt = linear_depth(k, d);
-        // an ideal (zero-size) light: a hard shadow
-        float cone = max(light_cone(k, zr, zt, sc.tile), 1.5 * texel.x);
-        if (d < sc.depth + dot(sc.grad, uv - sc.uv) && rho <= cone) {
-            float wt = rho * rho;
-            wsum += wt;
-            zsum += wt * zt;
+    // Up to SEARCH_PASSES passes of taps, the later ones only where the earlier
+    // found no blocker though the bounds could not rule one out: the outer
+    // penumbra, where a blocker's edge lies just inside P's cone, a sliver of the
+    // search disc that one set of turned taps misses at random (the outer third
+    // of penumbrae came out lit, stippled). Each pass is the set turned by a
+    // fraction of the golden angle and its radii moved by a fraction of a step,
+    // interleaving with the others. A do-while on a runtime condition: llvmpipe
+    // runs a later pass only for the blocks where some pixel needs it.
+    int pass = 0;
+    do {
+        float f = float(pass) / float(SEARCH_PASSES);
+        float a = a0 + 2.3999632 * f;
+        vec2 dir = vec2(cos(a), sin(a));
+        float rho = rmin * pow(grow, 0.5 + f);   // tap t at rmin * ratio^((t + 0.5 + f) / taps)
+        for (int t = 0; t < taps; ++t) {
+            vec2 uv = depth_tap(sc.uv + rho * dir, sc.tile, texel);
+            float d = textureLod(raw, uv, 0.0).r;
+            float zt = linear_depth(k, d);
+            // an ideal (zero-size) light: a hard shadow
+            float cone = max(light_cone(k, zr, zt, sc.tile), 1.5 * texel.x);
+            if (d < sc.depth + dot(sc.grad, uv - sc.uv) && rho <= cone) {
+                float wt = rho * rho;
+                wsum += wt;
+                zsum += wt * zt;
+            }
+            rho *= grow;
+            dir = GOLDEN_TURN * dir;
         }
-        rho *= grow;
-        dir = GOLDEN_TURN * dir;
-    }
+    } while (wsum == 0.0 && ++pass < SEARCH_PASSES * RUNTIME_ONE);
     if (wsum == 0.0) return 1.0;
     float zb = zsum / wsum;
     // 2. penumbra width from similar triangles, in uv of the view
