@@ -64,6 +64,12 @@ def test_every_moment_filter_shadows_and_follows_the_penumbra(family_results):
         # bleed is a share of the umbra's pixels: judged where there are enough
         # of them for a share (a pole's foot can have 9: one pixel is 0.11)
         assert max(m["bleed"] for m in rows if m["umbra_pixels"] >= 30) <= 0.15, f
+    # vsm within the targets for the moment filters (measured here: pen_mae
+    # 0.077, area 0.75-1.30, bleed 0; with Lauritzen's bleeding 0.3, pen_mae 0.15)
+    rows = family_results["vsm"]
+    assert max(m["pen_mae"] for m in rows) <= 0.10
+    assert 0.6 <= min(m["area"] for m in rows) and max(m["area"] for m in rows) <= 1.6
+    assert max(m["bleed"] for m in rows) <= 0.02
 
 
 # --- the metrics themselves -------------------------------------------------------------

@@ -24,8 +24,11 @@ from ...core.state import PassState
 #: light's six tiles (96 MB)
 MAX_MOMENT_SIZE = 2048
 MAX_POINT_MOMENT_SIZE = 1024
-#: light-bleeding reduction when the scene gives none (Lauritzen's usual amounts)
-DEFAULT_BLEEDING = {"vsm": 0.3, "evsm": 0.05, "msm": 0.05}
+#: light-bleeding reduction when the scene gives none. vsm: the smallest amount
+#: that keeps the soft-shadow family's umbrae dark (worst bleed 0.105 at 0, 0.053
+#: at 0.05, 0.002 at 0.1); Lauritzen's usual 0.3 cut its penumbrae to half their
+#: area (worst pen_mae 0.151 against 0.076 at 0.1). evsm, msm: 0.05
+DEFAULT_BLEEDING = {"vsm": 0.1, "evsm": 0.05, "msm": 0.05}
 
 
 @dataclass
