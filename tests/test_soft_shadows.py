@@ -35,11 +35,13 @@ def test_pcss_finds_its_blockers(family_results):
     """The defect this replaced: blocker searches that miss (no shadow where the
     reference has an umbra, stippled rims), and a tilted floor shadowing itself
     under the kernel (a third too dark). Measured here, worst of six scenes:
-    bleed 0.00, pen_mae 0.061 (a sun over a pole: a one-pixel penumbra), area
-    0.79-1.34 (the issue's target: pen_mae 0.06, area 0.75-1.33)."""
+    bleed 0.00, pen_mae 0.046, area 0.86-1.34 (the issue's target: pen_mae 0.06,
+    area 0.75-1.33), grain 0.035 (a sun over a pole: a one-pixel penumbra; 0.058
+    with half the taps for such kernels)."""
     rows = family_results["pcss"]
     assert max(m["bleed"] for m in rows) <= 0.01
-    assert max(m["pen_mae"] for m in rows) <= 0.08
+    assert max(m["pen_mae"] for m in rows) <= 0.07
+    assert max(m["grain"] for m in rows) <= 0.05
     assert min(m["area"] for m in rows) >= 0.65 and max(m["area"] for m in rows) <= 1.5
 
 

@@ -416,7 +416,12 @@ float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int t
     float px = g_filter_world / g_pixel_world;
     float need = float(taps) * px * px * 4.0;
     if (fixed_radius) need = min(need, 1.3962634 * radius_texels * radius_texels);
-    int n = clamp(int(ceil(need)), min(4, taps), taps) * g_reach;
+    int n = clamp(int(ceil(need)), min(4, taps), taps);
+    // a pcss kernel within a pixel but many texels wide (a sharp penumbra in a fine
+    // buffer): its fixed pattern quantizes the edge's position to 1 / n of the
+    // kernel, which shows as grain along one-pixel penumbrae; twice the taps
+    if (!fixed_radius && px < 1.0 && radius_texels > 4.0) n = min(2 * n, MAX_TAPS);
+    n *= g_reach;
     float sum = 0.0;
     vec2 dir = vec2(cos(a), sin(a));
     for (int t = 0; t < n; ++t) {
