@@ -345,3 +345,46 @@ def test_fitted_perspective_view_matches_ray_traced(renderer, light):
     # measured; a view cut at the casters' outline leaves the outer half lit)
     pen = mask & (ref < 0.9)
     assert (vis[pen] < 0.97).mean() > 0.98
+
+
+def test_a_view_parallel_to_the_floor_holds_the_casters():
+    """Over a floor, a point or spot light's view has its image plane parallel to
+    the floor (off-axis): the floor's buffer depth is the same everywhere (no
+    tilted receiver for the filters), and every caster corner projects inside the
+    view with the penumbra's margin; a caster beside the light, far off to the
+    side, falls back to the view around the casters."""
+    import math
+
+    from gloam.techniques.shadows.maps import _corners, light_frustum
+
+    floor = np.array([0.0, 1.0, 0.0, 0.0])  # y = 0, facing up
+    rng = np.random.default_rng(9)
+    used = 0
+    for _ in range(30):
+        lo = np.array([rng.uniform(-1, 1), 0.0, rng.uniform(-1, 1)])
+        box = (lo, lo + rng.uniform(0.2, 1.0, 3))
+        pos = np.array([rng.uniform(-1.5, 1.5), rng.uniform(3, 6), rng.uniform(-1.5, 1.5)])
+        light = gloam.PointLight(position=tuple(pos), radius=float(rng.uniform(0, 0.5)))
+        fr = light_frustum(light, 2048, [box], [], floor)
+        v = fr.views[0]
+        m = v.proj @ v.view
+        if not np.allclose(v.view[2, :3], [0, 1, 0]):  # not the floor-parallel view
+            continue
+        used += 1
+        pts = np.c_[rng.uniform(-5, 5, (20, 1)), np.zeros((20, 1)), rng.uniform(-5, 5, (20, 1))]
+        c = np.c_[pts, np.ones(20)] @ m.T
+        depth = c[:, 2] / c[:, 3]
+        assert np.ptp(depth) < 1e-9  # the floor: one depth
+        c = np.c_[_corners(*box), np.ones(8)] @ m.T
+        ndc = c[:, :2] / c[:, 3:4]
+        zmin = float(np.min(c[:, 3]))
+        margin = 2 * light.radius / zmin / (fr.texel * 2048)  # the penumbra, in NDC
+        assert np.abs(ndc).max() <= 1.0 - margin + 1e-9
+    assert used >= 20
+    # a low light far to the side of the caster: the floor-parallel view would be
+    # wide; the view around the caster is used instead
+    light = gloam.PointLight(position=(-8.0, 1.5, 0.0), radius=0.2)
+    box = (np.array([0.0, 0.0, 0.0]), np.array([1.0, 1.0, 1.0]))
+    fr = light_frustum(light, 2048, [box], [], floor)
+    assert not np.allclose(fr.views[0].view[2, :3], [0, 1, 0])
+    assert math.isfinite(fr.texel)

@@ -116,8 +116,9 @@ class LightFrustum:
     caster_range: tuple[float, float] = (0.0, 1.0)
 
 
-def fit_bounds(light, casters, bounds):
-    """The caster bounds a light's view is fitted to: without floors.
+def fit_bounds(light, casters, bounds, floors: list | None = None):
+    """The caster bounds a light's view is fitted to: without floors (their
+    planes appended to ``floors`` when given).
 
     A flat caster (a ``plane``, or a box thin along an axis) that faces the light
     with every other caster on its lit side (a ground) can shadow nothing but what
@@ -149,6 +150,8 @@ def fit_bounds(light, casters, bounds):
             side = h.min(axis=1) >= -1e-6 - 0.1 * np.maximum(h.max(axis=1), 0.0)
             side[k] = True
             if side.all():
+                if floors is not None:
+                    floors.append(p)
                 continue  # a floor
         keep.append(b)
     return keep or bounds
@@ -226,7 +229,64 @@ def caster_cone(light, casters, size: int) -> tuple[np.ndarray, float] | None:
     return axis, max(half, math.radians(0.25))  # a caster of no size: still a view
 
 
-def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
+#: over a floor, a point or spot light's view parallel to it (_parallel_view)
+PARALLEL = True
+
+
+def _frustum(left, right, bottom, top, near, far) -> np.ndarray:
+    """glFrustum with the sides given as tangents (x / -z) of the view."""
+    m = np.zeros((4, 4))
+    m[0, 0] = 2.0 / (right - left)
+    m[0, 2] = (right + left) / (right - left)
+    m[1, 1] = 2.0 / (top - bottom)
+    m[1, 2] = (top + bottom) / (top - bottom)
+    m[2, 2] = (far + near) / (near - far)
+    m[2, 3] = 2.0 * far * near / (near - far)
+    m[3, 2] = -1.0
+    return m
+
+
+def _parallel_view(light, size, casters, pos, far, caster_range, floor, fov):
+    """A point or spot light's view whose image plane is parallel to the floor the
+    casters stand on, off-axis to hold them (as caster_cone: widened by the
+    light's penumbra and 32 texels): on the floor its depth is constant and its
+    texels evenly spaced, so filters see no tilted receiver. None where a caster
+    is not below the light or the view would be wider than the fitted cone's
+    by half."""
+    d = -np.asarray(floor[:3], float)  # towards the floor
+    view = look_at(pos, pos + d, _any_up(d))
+    pts = np.concatenate([_corners(lo, hi) for lo, hi in casters])
+    e = pts @ view[:3, :3].T + view[:3, 3]
+    z = -e[:, 2]
+    if (z <= 1e-6 * max(1.0, float(np.abs(pts).max()))).any():
+        return None
+    tx, ty = e[:, 0] / z, e[:, 1] / z
+    zmin = float(z.min())
+    if zmin <= light.radius:
+        return None
+    margin = light.radius / zmin
+    lo = np.array([tx.min(), ty.min()]) - margin
+    hi = np.array([tx.max(), ty.max()]) + margin
+    ext = float((hi - lo).max()) * (1.0 + 32.0 / size)
+    if ext > 1.5 * 2 * math.tan(math.radians(fov) / 2):
+        return None
+    c = (lo + hi) / 2
+    near1 = max(zmin * 0.95, far * 1e-3, 1e-3)
+    proj = _frustum(c[0] - ext / 2, c[0] + ext / 2, c[1] - ext / 2, c[1] + ext / 2, near1, far)
+    return LightFrustum(
+        [ShadowView(view, proj, (0, 0, 1, 1), (0, 0, size, size))],
+        True,
+        near1,
+        far,
+        ext / size,
+        light.radius / ext,
+        (size, size),
+        tuple(pos),
+        (float(near1), caster_range[1]),
+    )
+
+
+def light_frustum(light, size: int, casters, receivers, floor=None) -> LightFrustum:
     """The shadow views of a light, fitted to the casters' and receivers' bounds."""
     los = np.array([b[0] for b in casters + receivers])
     his = np.array([b[1] for b in casters + receivers])
@@ -307,6 +367,10 @@ def light_frustum(light, size: int, casters, receivers) -> LightFrustum:
         # one view fitted to the casters: texels spent where shadows can fall
         # (receivers outside it are unshadowed: no caster lies in their direction)
         axis, fov = cone[0], math.degrees(2 * cone[1])
+    if fov < 180.0 and floor is not None and PARALLEL:
+        fr = _parallel_view(light, size, casters, pos, far, caster_range, floor, fov)
+        if fr is not None:
+            return fr
     if fov < 180.0:
         view = look_at(pos, pos + axis, _any_up(axis))
         # the near plane cuts the view axis: the closest caster can be as near as
@@ -440,8 +504,10 @@ class ShadowMaps:
         ctx = self.r.ctx
         sh = light.shadow
         caster_bounds = [d.bounds for d in casters]
-        fit = fit_bounds(light, casters, caster_bounds)
-        fr = light_frustum(light, sh.size, fit, receivers)
+        floors: list = []
+        fit = fit_bounds(light, casters, caster_bounds, floors)
+        floor = floors[0] if len(floors) == 1 and light.type != "directional" else None
+        fr = light_frustum(light, sh.size, fit, receivers, floor)
         tex = ctx.depth_texture(fr.atlas)
         fbo = ctx.framebuffer(depth_attachment=tex)
         cmp = ctx.sampler(texture=tex, compare_func="<=", repeat_x=False, repeat_y=False)
