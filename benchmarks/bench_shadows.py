@@ -56,6 +56,15 @@ def build_ms(r, scene, part: str) -> float:
     return statistics.median(times[1:])
 
 
+def per_light_table(title: str, columns, cell) -> None:
+    """A markdown table: a row per light of LIGHTS, a column per value of
+    ``columns``, each cell ``cell(light, column)``."""
+    print(f"| {title} | " + " | ".join(str(c) for c in columns) + " |")
+    print("|---|" + "---|" * len(columns))
+    for name, light in LIGHTS.items():
+        print(f"| {name} | " + " | ".join(cell(light, c) for c in columns) + " |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=30)
@@ -95,49 +104,41 @@ def main() -> None:
             cells = [f"{v:.1f} ({v / none:.2f}x)" for v in ms.values()]
             print(f"| {name} | {none:.1f} | " + " | ".join(cells) + " |")
         print()
-        print("| shadow-buffer render | 1024 | 2048 | 4096 |")
-        print("|---|---|---|---|")
-        for name, light in LIGHTS.items():
-            cells = []
-            for size in (1024, 2048, 4096):
-                if name == "point" and 3 * size > r.max_texture_size:
-                    cells.append("n/a")
-                    continue
-                times = []
-                for k in range(7):
-                    s = with_light(base, light, {"filter": "hard", "size": size})
-                    s.lights[1].intensity = 1 + k  # a changed light: the buffer is re-rendered
-                    r.prepared(s)
-                    frame = Frame(r, s, s.camera, 1280, 720)
-                    r.ctx.finish()
-                    t0 = time.perf_counter()
-                    r.feature("shadows").maps.update(frame)
-                    r.ctx.finish()
-                    times.append((time.perf_counter() - t0) * 1000)
-                cells.append(f"{statistics.median(times[2:]):.1f} ms")
-            print(f"| {name} | " + " | ".join(cells) + " |")
+
+        def buffer_ms(light: dict, size: int) -> str:
+            if light["type"] == "point" and 3 * size > r.max_texture_size:
+                return "n/a"
+            times = []
+            for k in range(7):
+                s = with_light(base, light, {"filter": "hard", "size": size})
+                s.lights[1].intensity = 1 + k  # a changed light: the buffer is re-rendered
+                r.prepared(s)
+                frame = Frame(r, s, s.camera, 1280, 720)
+                r.ctx.finish()
+                t0 = time.perf_counter()
+                r.feature("shadows").maps.update(frame)
+                r.ctx.finish()
+                times.append((time.perf_counter() - t0) * 1000)
+            return f"{statistics.median(times[2:]):.1f} ms"
+
+        per_light_table("shadow-buffer render", (1024, 2048, 4096), buffer_ms)
         print()
-        print("| moment prefilter per buffer render (2048) | vsm | evsm | msm |")
-        print("|---|---|---|---|")
-        for name, light in LIGHTS.items():
-            cells = []
-            for filt in ("vsm", "evsm", "msm"):
-                ms = build_ms(r, with_light(base, light, {"filter": filt}), "moments")
-                cells.append(f"{ms:.1f} ms")
-            print(f"| {name} | " + " | ".join(cells) + " |")
+        def built_ms(part: str, light: dict, shadow: dict) -> str:
+            return f"{build_ms(r, with_light(base, light, shadow), part):.1f} ms"
+
+        per_light_table(
+            "moment prefilter per buffer render (2048)",
+            ("vsm", "evsm", "msm"),
+            lambda light, f: built_ms("moments", light, {"filter": f}),
+        )
         print()
         # the soft filters' depth-bounds pyramid (techniques/shadows/bounds.py): made
         # with the buffer for pcss and for the moment filters with a light size
-        print("| depth-bounds pyramid per buffer render | 1024 | 2048 |")
-        print("|---|---|---|")
-        for name, light in LIGHTS.items():
-            cells = []
-            for size in (1024, 2048):
-                ms = build_ms(
-                    r, with_light(base, light, {"filter": "pcss", "size": size}), "bounds"
-                )
-                cells.append(f"{ms:.1f} ms")
-            print(f"| {name} | " + " | ".join(cells) + " |")
+        per_light_table(
+            "depth-bounds pyramid per buffer render",
+            (1024, 2048),
+            lambda light, n: built_ms("bounds", light, {"filter": "pcss", "size": n}),
+        )
 
 
 if __name__ == "__main__":

@@ -91,6 +91,20 @@ def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.
     return m
 
 
+def off_axis_perspective(left, right, bottom, top, near, far) -> np.ndarray:
+    """OpenGL perspective projection of an off-axis frustum (glFrustum), its sides
+    given as tangents (x / -z, y / -z in the view) rather than at the near plane."""
+    m = np.zeros((4, 4))
+    m[0, 0] = 2.0 / (right - left)
+    m[0, 2] = (right + left) / (right - left)
+    m[1, 1] = 2.0 / (top - bottom)
+    m[1, 2] = (top + bottom) / (top - bottom)
+    m[2, 2] = (far + near) / (near - far)
+    m[2, 3] = 2.0 * far * near / (near - far)
+    m[3, 2] = -1.0
+    return m
+
+
 def orthographic(left, right, bottom, top, near, far) -> np.ndarray:
     """OpenGL orthographic projection (glOrtho)."""
     m = np.eye(4)

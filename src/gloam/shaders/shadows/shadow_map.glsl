@@ -154,6 +154,9 @@ uniform sampler2D u_shadow_bounds_3;
 #endif
 #endif
 
+// the tap filters (pcf, pcss): stochastic taps, and a receiver plane per lookup
+#define STOCHASTIC(kind) ((kind) == FILTER_PCF || (kind) == FILTER_PCSS)
+
 // the radius (world units, at the receiver) of the last PCF/PCSS kernel: the
 // quad average of shadows/shadows.glsl is applied only to kernels wider than a pixel
 float g_filter_world = 0.0;
@@ -249,15 +252,20 @@ vec4 cube_ndc(int k, vec3 D, out vec4 tile) {
     return vec4(st / ma, (f + n) / (f - n) - 2.0 * f * n / ((f - n) * ma), 1.0);
 }
 
-// (atlas uv, buffer depth) of a world point in slot k's view; the tile of a
-// point light's face in `tile`
+// (atlas uv, buffer depth, no bias) of light-clip coordinate c in the view at `tile`
+vec3 atlas_uvd(vec4 c, vec4 tile) {
+    c.xyz /= c.w;
+    return vec3(tile.xy + (c.xy * 0.5 + 0.5) * tile.zw, c.z * 0.5 + 0.5);
+}
+
+// atlas_uvd of a world point in slot k's view; the tile of a point light's face
+// in `tile`
 vec3 shadow_uvd(int k, int cube, vec3 X, out vec4 tile) {
     vec4 c;
     tile = vec4(0.0, 0.0, 1.0, 1.0);
     if (cube == 1) c = cube_ndc(k, X - u_shadow_light[k].xyz, tile);
     else c = u_shadow_matrix[CUBE_VIEWS * k] * vec4(X, 1.0);
-    c.xyz /= c.w;
-    return vec3(tile.xy + (c.xy * 0.5 + 0.5) * tile.zw, c.z * 0.5 + 0.5);
+    return atlas_uvd(c, tile);
 }
 
 // The receiver-plane depth (Isidoro, "Shadow Mapping: GPU-based Tips and
@@ -305,10 +313,10 @@ ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized, bool plan
         c = v_shadow[k] + (offset / n_len) * v_shadow_n[k];
 #endif
     }
-    c.xyz /= c.w;
-    sc.uv = sc.tile.xy + (c.xy * 0.5 + 0.5) * sc.tile.zw;
-    sc.depth = c.z * 0.5 + 0.5 - u_shadow_params[k].x;
-    sc.z = c.z * 0.5 + 0.5;   // PCSS: made linear there (linear_depth)
+    vec3 uvd = atlas_uvd(c, sc.tile);
+    sc.uv = uvd.xy;
+    sc.depth = uvd.z - u_shadow_params[k].x;
+    sc.z = uvd.z;   // PCSS: made linear there (linear_depth)
     // the tap filters' receiver plane (`plane` is a literal per slot: no cost elsewhere)
     sc.grad = plane ? receiver_plane(k, cube, P + N * offset, N,
                                      offset + u_shadow_texel[k] * dist * 4.0, sc)
@@ -528,7 +536,7 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, sampler2D
     bool front = dot(gl_FrontFacing ? N : -N, lp.xyz - P * lp.w) > 0.0;
     float v = front ? 1.0 : 0.0;
     int run = front && light_in_cone(i, P) ? 1 : 0;
-    ShadowCoord sc = shadow_coord(k, cube, P, N, kind == FILTER_PCF || kind == FILTER_PCSS);
+    ShadowCoord sc = shadow_coord(k, cube, P, N, STOCHASTIC(kind));
     // outside a one-view buffer (a directional view fitted to the casters): lit
     vec2 inside = step(vec2(0.0), sc.uv) * step(sc.uv, vec2(1.0));
     if (cube == 0 && inside.x * inside.y == 0.0) run = 0;
@@ -570,7 +578,6 @@ float shadow_slot(sampler2DShadow cmp, sampler2D raw, sampler2D mom, sampler2D b
 // every light.
 #ifndef SHADOW_FROM_WORLD
 void slot_result(int i, float v, float pixel, bool stochastic);
-#define STOCHASTIC(kind) ((kind) == FILTER_PCF || (kind) == FILTER_PCSS)
 
 // slot k's lookup handed to slot_result: one literal slot (## pastes k into the
 // slot's sampler and define names)

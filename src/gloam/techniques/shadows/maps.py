@@ -21,7 +21,7 @@ from ...core.frame import set_uniform
 from ...core.state import PassState
 from ...errors import GloamError
 from ...scene import MOMENT_FILTERS
-from ...transforms import look_at, orthographic, perspective, unit
+from ...transforms import look_at, off_axis_perspective, orthographic, perspective, unit
 
 #: buffers kept per light: a frame and its environment captures (which leave the
 #: reflective object out, so see other casters) each keep theirs
@@ -233,17 +233,21 @@ def caster_cone(light, casters, size: int) -> tuple[np.ndarray, float] | None:
 PARALLEL = True
 
 
-def _frustum(left, right, bottom, top, near, far) -> np.ndarray:
-    """glFrustum with the sides given as tangents (x / -z) of the view."""
-    m = np.zeros((4, 4))
-    m[0, 0] = 2.0 / (right - left)
-    m[0, 2] = (right + left) / (right - left)
-    m[1, 1] = 2.0 / (top - bottom)
-    m[1, 2] = (top + bottom) / (top - bottom)
-    m[2, 2] = (far + near) / (near - far)
-    m[2, 3] = 2.0 * far * near / (near - far)
-    m[3, 2] = -1.0
-    return m
+def _one_view(light, size: int, pos, view, proj, extent: float, near: float, far: float,
+              range_far: float) -> LightFrustum:
+    """A point or spot light's one perspective view; ``extent``: its width in
+    tangent units (x / -z), ``range_far``: the casters' farthest linear depth."""
+    return LightFrustum(
+        [ShadowView(view, proj, (0, 0, 1, 1), (0, 0, size, size))],
+        True,
+        near,
+        far,
+        extent / size,
+        light.radius / extent,
+        (size, size),
+        tuple(pos),
+        (float(near), range_far),
+    )
 
 
 def _parallel_view(light, size, casters, pos, far, caster_range, floor, fov):
@@ -272,18 +276,9 @@ def _parallel_view(light, size, casters, pos, far, caster_range, floor, fov):
         return None
     c = (lo + hi) / 2
     near1 = max(zmin * 0.95, far * 1e-3, 1e-3)
-    proj = _frustum(c[0] - ext / 2, c[0] + ext / 2, c[1] - ext / 2, c[1] + ext / 2, near1, far)
-    return LightFrustum(
-        [ShadowView(view, proj, (0, 0, 1, 1), (0, 0, size, size))],
-        True,
-        near1,
-        far,
-        ext / size,
-        light.radius / ext,
-        (size, size),
-        tuple(pos),
-        (float(near1), caster_range[1]),
-    )
+    lo, hi = c - ext / 2, c + ext / 2
+    proj = off_axis_perspective(lo[0], hi[0], lo[1], hi[1], near1, far)
+    return _one_view(light, size, pos, view, proj, ext, near1, far, caster_range[1])
 
 
 def light_frustum(light, size: int, casters, receivers, floor=None) -> LightFrustum:
@@ -376,20 +371,9 @@ def light_frustum(light, size: int, casters, receivers, floor=None) -> LightFrus
         # the near plane cuts the view axis: the closest caster can be as near as
         # its distance x cos(half-angle) along it
         near1 = max(min(to_box) * math.cos(math.radians(fov / 2)) * 0.95, far * 1e-3, 1e-3)
-        caster_range = (float(near1), caster_range[1])
         proj = perspective(fov, 1.0, near1, far)
-        half = math.tan(math.radians(fov) / 2)
-        return LightFrustum(
-            [ShadowView(view, proj, (0, 0, 1, 1), (0, 0, size, size))],
-            True,
-            near1,
-            far,
-            2 * half / size,
-            light.radius / (2 * half),
-            (size, size),
-            tuple(pos),
-            caster_range,
-        )
+        extent = 2 * math.tan(math.radians(fov) / 2)
+        return _one_view(light, size, pos, view, proj, extent, near1, far, caster_range[1])
     proj = perspective(90.0, 1.0, near, far)
     views = []
     for k, (d, up) in enumerate(CUBE_FACES):
