@@ -45,7 +45,8 @@ def test_each_level_bounds_its_region_exactly(renderer):
 @pytest.mark.parametrize("filt", ["pcss", "msm"])
 def test_decisions_leave_the_filter_unchanged(renderer, monkeypatch, light, filt):
     """Lit and umbra pixels decided from the bounds take no taps: the visibility is
-    the filter's own, up to what the filter adds where no texel could shadow P
+    the filter's own, up to pcss's tap noise (the bounds narrow its blocker search
+    elsewhere) and to what the filter adds where no texel could shadow P
     (msm's prefilter smooths a few texels of its own receiver)."""
     size = {"radius": 0.3} if light is not SUN else {"angle": 3.0}
     s = reference({**light, **size, "shadow": {"filter": filt, "denoise": False}})
@@ -57,8 +58,9 @@ def test_decisions_leave_the_filter_unchanged(renderer, monkeypatch, light, filt
     mask = ground_mask(renderer, s)
     assert 0.02 < (without[mask] < 0.5).mean() < 0.9  # a shadow, and light
     diff = np.abs(with_bounds - without)
-    if filt == "pcss":  # the same taps wherever the bounds could not decide
-        assert (diff > 1 / 255).mean() < 0.002, (diff > 1 / 255).mean()
+    if filt == "pcss":  # where the bounds cannot decide they narrow the blocker
+        # search (shadow_pcss), which moves its taps: the same visibility up to their noise
+        assert diff.mean() < 0.001 and (diff > 0.2).mean() < 0.001, (diff.mean(), diff.max())
     else:
         assert diff.mean() < 0.002 and (diff > 0.05).mean() < 0.002, (diff.mean(), diff.max())
 

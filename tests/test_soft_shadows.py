@@ -34,15 +34,15 @@ def test_the_family_has_penumbrae_to_judge(family_results):
 def test_pcss_finds_its_blockers(family_results):
     """The defect this replaced: blocker searches that miss (no shadow where the
     reference has an umbra, stippled rims), and a tilted floor shadowing itself
-    under the kernel (a third too dark). Measured here, worst of six scenes:
-    bleed 0.00, pen_mae 0.046, area 0.86-1.34 (the issue's target: pen_mae 0.06,
-    area 0.75-1.33), grain 0.035 (a sun over a pole: a one-pixel penumbra; 0.058
-    with half the taps for such kernels)."""
+    under the kernel (a third too dark), penumbrae widened by the blurs after the
+    taps. Measured here, worst of six scenes: bleed 0.00, pen_mae 0.039, area
+    0.95-1.08, grain 0.030 (a sun over a pole: a one-pixel penumbra). The issue's
+    targets: pen_mae 0.06, area 0.75-1.33 (asserted), grain 0.02, bleed 0.01."""
     rows = family_results["pcss"]
     assert max(m["bleed"] for m in rows) <= 0.01
-    assert max(m["pen_mae"] for m in rows) <= 0.07
-    assert max(m["grain"] for m in rows) <= 0.05
-    assert min(m["area"] for m in rows) >= 0.65 and max(m["area"] for m in rows) <= 1.5
+    assert max(m["pen_mae"] for m in rows) <= 0.06
+    assert max(m["grain"] for m in rows) <= 0.04
+    assert min(m["area"] for m in rows) >= 0.75 and max(m["area"] for m in rows) <= 1.33
 
 
 def test_msm_is_right_and_smooth(family_results):

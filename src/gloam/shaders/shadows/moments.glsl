@@ -109,7 +109,8 @@ float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_
     float v = -1.0;
     if (has_bounds == 1 && size > 0.0) {
         float bt = float(textureSize(cmp, 0).x);   // buffer texels across
-        v = bounds_decide(bnd, cmp, k, sc, zr, search * bt + mp.w, mp.w);
+        float cone_unused;
+        v = bounds_decide(bnd, cmp, k, sc, zr, search * bt + mp.w, mp.w, cone_unused);
     }
     // The reads, one per pass of a loop: with a light size, three for the
     // blockers' depth, then the visibility's at the level of the penumbra's

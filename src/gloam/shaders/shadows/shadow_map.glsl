@@ -165,6 +165,10 @@ float g_filter_world = 0.0;
 // pixel there is grain that neither the quad average nor a screen filter can
 // remove (neighbouring pixels are beyond the kernel's reach)
 float g_pixel_world = 1e30;
+// the pixel's mean world size over the screen's two axes (the root mean square of
+// the two derivatives' lengths): the screen-space blurs' reach on the surface,
+// which is anisotropic where it is seen at a slant (pcss_blur)
+float g_pixel_rms = 0.0;
 // 0 where the light cannot reach the fragment (shadow_lookup): the filters' tap
 // loops run no pass there (llvmpipe skips a loop that no pixel of a block enters)
 int g_reach = 1;
@@ -369,7 +373,8 @@ float light_cone(int k, float zr, float z, vec4 tile) {
 //   -1 where the filter must look.
 #define RING_STEP 2
 float bounds_decide(sampler2D b, sampler2DShadow cmp, int k, ShadowCoord sc, float zr,
-                    float reach, float margin) {
+                    float reach, float margin, out float cone_uv) {
+    cone_uv = 1e30;
     ivec2 s0 = textureSize(b, 0);
     ivec2 buffer = textureSize(cmp, 0);
     float texel = 1.0 / float(buffer.x);   // a buffer texel, in uv of the atlas
@@ -385,7 +390,8 @@ float bounds_decide(sampler2D b, sampler2DShadow cmp, int k, ShadowCoord sc, flo
     int outer = clamp(int(ceil(log2(max(reach, 2.0)))) - 1, 0, top);
     vec2 d = texelFetch(b, min(p0 >> outer, max(s0 >> outer, 1) - 1), outer).rg;
     if (d.x >= sc.depth) return 1.0;
-    float cone = light_cone(k, zr, linear_depth(k, d.x), sc.tile) / texel;
+    cone_uv = light_cone(k, zr, linear_depth(k, d.x), sc.tile);
+    float cone = cone_uv / texel;
     int region = clamp(int(ceil(log2(max(cone, 1.5) + 1.0 + margin))) - 1, 0, outer);
     vec4 sz = u_shadow_size[k];
     float s = sz.y * sc.tile.z;   // the light's size in uv of the atlas (x depth)
@@ -406,6 +412,8 @@ float bounds_decide(sampler2D b, sampler2DShadow cmp, int k, ShadowCoord sc, flo
         clear = clear && d.x >= thr;
         umbra = level == region && d.y < sc.depth;
     } while (++r < rings);
+    // the region's nearest texel bounds the blockers' cone more tightly
+    cone_uv = min(cone_uv, light_cone(k, zr, linear_depth(k, d.x), sc.tile));
     return umbra ? 0.0 : clear ? 1.0 : -1.0;
 }
 
@@ -445,6 +453,23 @@ float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int t
     return sum / float(max(n, 1));
 }
 
+// The blurs that follow PCSS's taps, as a variance per axis in pixels^2: the 2x2
+// quad average (shadows.glsl, where the kernel is wider than 1.5 pixels: 1/4) and,
+// in the screen filter's pre-pass (filtered.py), its Gaussian of sigma
+// min(SOFT_SIGMA_SCALE * px, SOFT_SIGMA_MAX) (none below about 0.4 pixel: its taps
+// are whole pixels). Variances add, and a disc of radius r has r^2 / 4 per axis,
+// so the PCF disc is narrowed to sqrt(r^2 - 4 blur): with the blurs on top it has
+// the reference penumbra's spread (they widened penumbrae by a sixth to a third,
+// the inner penumbra too bright and the outer too dark: measured on the family).
+float pcss_blur(float px) {
+    float v = 0.25 * clamp((px - 1.5) * 0.5, 0.0, 1.0);
+#ifdef SOFT_VIS_OUTPUT
+    float s = min(SOFT_SIGMA_SCALE * px, SOFT_SIGMA_MAX);
+    v += s * s * clamp((s - 0.3) * 5.0, 0.0, 1.0);
+#endif
+    return v;
+}
+
 // blocker-search passes at most (shadow_pcss)
 #ifndef SEARCH_PASSES
 #define SEARCH_PASSES 3
@@ -472,8 +497,10 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
     // 0. lit or umbra from the depth bounds of the search region: no taps (an early
     // return skips the tap loops once a whole block of pixels has returned)
     if (has_bounds == 1) {
-        float decided = bounds_decide(bnd, cmp, k, sc, zr, search / texel.x + 1.0, 0.0);
+        float cone_max;
+        float decided = bounds_decide(bnd, cmp, k, sc, zr, search / texel.x + 1.0, 0.0, cone_max);
         if (decided >= 0.0) return decided;
+        search = clamp(cone_max + texel.x, 1.5 * texel.x, search);
     }
     float rmin = min(1.0 * texel.x, search);
     float ratio = search / rmin;
@@ -494,7 +521,8 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
         float f = float(pass) / float(SEARCH_PASSES);
         float a = a0 + 2.3999632 * f;
         vec2 dir = vec2(cos(a), sin(a));
-        float rho = rmin * pow(grow, 0.5 + f);   // tap t at rmin * ratio^((t + 0.5 + f) / taps)
+        bool even = pass > 0;
+        float rho = even ? search * sqrt((0.5 + f) / float(taps)) : rmin * pow(grow, 0.5 + f);
         for (int t = 0; t < taps; ++t) {
             vec2 uv = depth_tap(sc.uv + rho * dir, sc.tile, texel);
             float d = textureLod(raw, uv, 0.0).r;
@@ -502,22 +530,25 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
             // an ideal (zero-size) light: a hard shadow
             float cone = max(light_cone(k, zr, zt, sc.tile), 1.5 * texel.x);
             if (d < sc.depth + dot(sc.grad, uv - sc.uv) && rho <= cone) {
-                float wt = rho * rho;
+                float wt = even ? 1.0 : rho * rho;
                 wsum += wt;
-                zsum += wt * zt;
+                zsum = max(zsum, zt);
             }
-            rho *= grow;
+            rho = even ? search * sqrt((float(t) + 1.5 + f) / float(taps)) : rho * grow;
             dir = GOLDEN_TURN * dir;
         }
     } while (wsum == 0.0 && ++pass < SEARCH_PASSES * RUNTIME_ONE);
     if (wsum == 0.0) return 1.0;
-    float zb = zsum / wsum;
+    float zb = zsum;
     // 2. penumbra width from similar triangles, in uv of the view
     float w = persp ? size * (zr - zb) / zb / zr : size * (zr - zb);
     float radius = max(w * sc.tile.z / texel.x, 0.5);
-    // 3. PCF of that width
+    // 3. PCF of that width, narrowed by the blurs that follow it (pcss_blur)
     radius = min(radius, 256.0);
     g_filter_world = radius * u_shadow_texel[k] * (persp ? zr : 1.0);
+    float px = g_filter_world / g_pixel_world;   // the kernel's radius in pixels
+    float blur = pcss_blur(px) * g_pixel_rms * g_pixel_rms;   // world units^2
+    radius *= sqrt(max(1.0 - 4.0 * blur / max(g_filter_world * g_filter_world, 1e-30), 0.25));
     return shadow_pcf(cmp, sc, radius, taps, tap_jitter(g_filter_world), false);
 }
 

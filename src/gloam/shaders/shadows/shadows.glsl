@@ -69,7 +69,12 @@ void slot_result(int i, float v, float pixel, bool stochastic) {
 
 void shadow_surface(Surface s, vec3 P) {
 #ifdef GL_ARB_derivative_control
-    float pixel = max(length(dFdxFine(P)), length(dFdyFine(P)));   // world size of a pixel
+    float lx = length(dFdxFine(P));
+    float ly = length(dFdyFine(P));
+    float pixel = max(lx, ly);   // world size of a pixel
+#ifdef USE_SHADOW_MAPS
+    g_pixel_rms = sqrt(0.5 * (lx * lx + ly * ly));
+#endif
 #else
     float pixel = 1e30;
 #endif

@@ -115,7 +115,9 @@ class SoftFilter:
 
         def program_for(b):
             prog = frame.mesh_program("soft_vis", b, FORWARD, {"SOFT_VIS_OUTPUT": True,
-                                                                 "SOFT_RADIUS_RANGE": RADIUS_RANGE})
+                                                                 "SOFT_RADIUS_RANGE": RADIUS_RANGE,
+                                                                 "SOFT_SIGMA_SCALE": SIGMA_SCALE,
+                                                                 "SOFT_SIGMA_MAX": SIGMA_MAX})
             set_uniform(prog, "u_soft_light", chosen)
             return prog
 
