@@ -489,9 +489,13 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
     // the light's disc at its own depth: that cone is widest at the near plane
     // (the search radius) and a texel or two wide for a blocker touching P. Taps
     // at log-spaced radii (from one texel to the search radius, golden-angle
-    // turns, each weighted by the area it stands for, r^2) find contact
-    // blockers and distant ones alike; uniform taps over the near-plane disc
-    // miss the small cones of nearby blockers.
+    // turns) find contact blockers and distant ones alike; uniform taps over the
+    // near-plane disc miss the small cones of nearby blockers. The blocker depth
+    // is the farthest from the light (the nearest to P) of the taps that count,
+    // not their average (Fernando's): with the cone test every tap that counts
+    // does hide part of the light, and the average of a curved caster's depths
+    // widened penumbrae into the umbra (measured on the soft-shadow family:
+    // worst pen_mae 0.048 -> 0.036, median 0.028 -> 0.026).
     float search = persp ? size * (zr - near) / (zr * near) : size * (zr - near);
     search = clamp(search * sc.tile.z, 1.5 * texel.x, 0.25 * sc.tile.z);
     // 0. lit or umbra from the depth bounds of the search region: no taps (an early
@@ -500,21 +504,23 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
         float cone_max;
         float decided = bounds_decide(bnd, cmp, k, sc, zr, search / texel.x + 1.0, 0.0, cone_max);
         if (decided >= 0.0) return decided;
+        // no blocker can count beyond the cone of the region's nearest texel: the
+        // taps go where they can find one
         search = clamp(cone_max + texel.x, 1.5 * texel.x, search);
     }
     float rmin = min(1.0 * texel.x, search);
     float ratio = search / rmin;
     float a0 = 6.2831853 * shadow_noise();
-    float wsum = 0.0;
-    float zsum = 0.0;
+    float zb = 0.0;   // the farthest counted blocker's linear depth; 0: none
     float grow = pow(ratio, 1.0 / float(taps));   // radius ratio of successive taps
     // Up to SEARCH_PASSES passes of taps, the later ones only where the earlier
     // found no blocker though the bounds could not rule one out: the outer
     // penumbra, where a blocker's edge lies just inside P's cone, a sliver of the
     // search disc that one set of turned taps misses at random (the outer third
     // of penumbrae came out lit, stippled). Each pass is the set turned by a
-    // fraction of the golden angle and its radii moved by a fraction of a step,
-    // interleaving with the others. A do-while on a runtime condition: llvmpipe
+    // fraction of the golden angle; the first at log-spaced radii, the later ones
+    // evenly over the disc's area (a sliver at the rim is a share of the area),
+    // each moved by a fraction of a step. A do-while on a runtime condition: llvmpipe
     // runs a later pass only for the blocks where some pixel needs it.
     int pass = 0;
     do {
@@ -530,16 +536,13 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
             // an ideal (zero-size) light: a hard shadow
             float cone = max(light_cone(k, zr, zt, sc.tile), 1.5 * texel.x);
             if (d < sc.depth + dot(sc.grad, uv - sc.uv) && rho <= cone) {
-                float wt = even ? 1.0 : rho * rho;
-                wsum += wt;
-                zsum = max(zsum, zt);
+                zb = max(zb, zt);
             }
             rho = even ? search * sqrt((float(t) + 1.5 + f) / float(taps)) : rho * grow;
             dir = GOLDEN_TURN * dir;
         }
-    } while (wsum == 0.0 && ++pass < SEARCH_PASSES * RUNTIME_ONE);
-    if (wsum == 0.0) return 1.0;
-    float zb = zsum;
+    } while (zb == 0.0 && ++pass < SEARCH_PASSES * RUNTIME_ONE);
+    if (zb == 0.0) return 1.0;
     // 2. penumbra width from similar triangles, in uv of the view
     float w = persp ? size * (zr - zb) / zb / zr : size * (zr - zb);
     float radius = max(w * sc.tile.z / texel.x, 0.5);
