@@ -173,6 +173,13 @@ float g_pixel_rms = 0.0;
 // loops run no pass there (llvmpipe skips a loop that no pixel of a block enters)
 int g_reach = 1;
 
+// how much of the 2x2 quad average a stochastic filter's result takes
+// (slot_result, shadows.glsl), for a kernel of radius px pixels: none up to 1.5
+// pixels (it would widen a narrow penumbra and show its blocks), all from 3.5
+float quad_share(float px) {
+    return clamp((px - 1.5) * 0.5, 0.0, 1.0);
+}
+
 // 0 for a kernel of world radius r under ~0.75 pixel, 1 (turned, jittered per
 // pixel) above 1.5 pixels
 float tap_jitter(float r) {
@@ -462,7 +469,7 @@ float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int t
 // the reference penumbra's spread (they widened penumbrae by a sixth to a third,
 // the inner penumbra too bright and the outer too dark: measured on the family).
 float pcss_blur(float px) {
-    float v = 0.25 * clamp((px - 1.5) * 0.5, 0.0, 1.0);
+    float v = 0.25 * quad_share(px);
 #ifdef SOFT_VIS_OUTPUT
     float s = min(SOFT_SIGMA_SCALE * px, SOFT_SIGMA_MAX);
     v += s * s * clamp((s - 0.3) * 5.0, 0.0, 1.0);
@@ -482,8 +489,6 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
                   ShadowCoord sc, int taps) {
     vec2 texel = 1.0 / vec2(textureSize(cmp, 0));
     bool persp = u_shadow_light[k].w > 0.5;
-    float size = u_shadow_size[k].y;
-    float near = u_shadow_size[k].z;
     float zr = linear_depth(k, sc.z);
     // 1. blocker search. A texel blocks P only if it lies inside the cone from P to
     // the light's disc at its own depth: that cone is widest at the near plane
@@ -496,8 +501,8 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
     // does hide part of the light, and the average of a curved caster's depths
     // widened penumbrae into the umbra (measured on the soft-shadow family:
     // worst pen_mae 0.048 -> 0.036, median 0.028 -> 0.026).
-    float search = persp ? size * (zr - near) / (zr * near) : size * (zr - near);
-    search = clamp(search * sc.tile.z, 1.5 * texel.x, 0.25 * sc.tile.z);
+    float search = clamp(light_cone(k, zr, u_shadow_size[k].z, sc.tile), 1.5 * texel.x,
+                         0.25 * sc.tile.z);
     // 0. lit or umbra from the depth bounds of the search region: no taps (an early
     // return skips the tap loops once a whole block of pixels has returned)
     if (has_bounds == 1) {
@@ -543,9 +548,8 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
         }
     } while (zb == 0.0 && ++pass < SEARCH_PASSES * RUNTIME_ONE);
     if (zb == 0.0) return 1.0;
-    // 2. penumbra width from similar triangles, in uv of the view
-    float w = persp ? size * (zr - zb) / zb / zr : size * (zr - zb);
-    float radius = max(w * sc.tile.z / texel.x, 0.5);
+    // 2. penumbra width from similar triangles: the light's cone at the blocker
+    float radius = max(light_cone(k, zr, zb, sc.tile) / texel.x, 0.5);
     // 3. PCF of that width, narrowed by the blurs that follow it (pcss_blur)
     radius = min(radius, 256.0);
     g_filter_world = radius * u_shadow_texel[k] * (persp ? zr : 1.0);

@@ -59,7 +59,7 @@ void slot_result(int i, float v, float pixel, bool stochastic) {
     if (stochastic) {   // compile-time
         float q = quad_average(v);   // every pixel of the quad runs it: uniform
         float ratio = g_filter_world / max(pixel, 1e-20);
-        float wide = clamp((ratio - 1.5) * 0.5, 0.0, 1.0);
+        float wide = quad_share(ratio);
         g_light_px[i] = ratio;
         v = mix(v, q, wide);
     }

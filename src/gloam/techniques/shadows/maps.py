@@ -233,20 +233,23 @@ def caster_cone(light, casters, size: int) -> tuple[np.ndarray, float] | None:
 PARALLEL = True
 
 
-def _one_view(light, size: int, pos, view, proj, extent: float, near: float, far: float,
-              range_far: float) -> LightFrustum:
-    """A point or spot light's one perspective view; ``extent``: its width in
-    tangent units (x / -z), ``range_far``: the casters' farthest linear depth."""
+def _one_view(view, proj, size: int, perspective: bool, extent: float, light_size: float,
+              near: float, far: float, towards, caster_range) -> LightFrustum:
+    """A light's one view of ``size`` texels square. ``extent``: its width (world
+    units for an orthographic view, tangent units x / -z for a perspective one);
+    ``light_size``: the light's size in the same units per unit depth (the sun's
+    tan(angle / 2), a sphere's radius); ``towards``: the light's position, or the
+    direction towards it."""
     return LightFrustum(
         [ShadowView(view, proj, (0, 0, 1, 1), (0, 0, size, size))],
-        True,
+        perspective,
         near,
         far,
         extent / size,
-        light.radius / extent,
+        light_size / extent,
         (size, size),
-        tuple(pos),
-        (float(near), range_far),
+        tuple(towards),
+        (float(caster_range[0]), float(caster_range[1])),
     )
 
 
@@ -278,7 +281,8 @@ def _parallel_view(light, size, casters, pos, far, caster_range, floor, fov):
     near1 = max(zmin * 0.95, far * 1e-3, 1e-3)
     lo, hi = c - ext / 2, c + ext / 2
     proj = off_axis_perspective(lo[0], hi[0], lo[1], hi[1], near1, far)
-    return _one_view(light, size, pos, view, proj, ext, near1, far, caster_range[1])
+    return _one_view(view, proj, size, True, ext, light.radius, near1, far, pos,
+                     (near1, caster_range[1]))
 
 
 def light_frustum(light, size: int, casters, receivers, floor=None) -> LightFrustum:
@@ -321,17 +325,8 @@ def light_frustum(light, size: int, casters, receivers, floor=None) -> LightFrus
             proj = orthographic(lo[0], hi[0], lo[1], hi[1], near, far)
         c_near = max(-chi[2], near)
         c_far = min(-clo[2] + 0.05 * (clo[2] - chi[2]) + 1e-3, far)
-        return LightFrustum(
-            [ShadowView(view, proj, (0, 0, 1, 1), (0, 0, size, size))],
-            False,
-            near,
-            far,
-            width / size,
-            tan_half / width,
-            (size, size),
-            tuple(-d),
-            (float(c_near), float(max(c_far, c_near + 1e-3))),
-        )
+        return _one_view(view, proj, size, False, width, tan_half, near, far, -d,
+                         (c_near, max(c_far, c_near + 1e-3)))
     pos = np.asarray(light.position, float)
     dists = np.linalg.norm(all_corners - pos, axis=1)
     far = float(dists.max()) * 1.05 + 1e-3
@@ -373,7 +368,8 @@ def light_frustum(light, size: int, casters, receivers, floor=None) -> LightFrus
         near1 = max(min(to_box) * math.cos(math.radians(fov / 2)) * 0.95, far * 1e-3, 1e-3)
         proj = perspective(fov, 1.0, near1, far)
         extent = 2 * math.tan(math.radians(fov) / 2)
-        return _one_view(light, size, pos, view, proj, extent, near1, far, caster_range[1])
+        return _one_view(view, proj, size, True, extent, light.radius, near1, far, pos,
+                         (near1, caster_range[1]))
     proj = perspective(90.0, 1.0, near, far)
     views = []
     for k, (d, up) in enumerate(CUBE_FACES):
