@@ -68,12 +68,24 @@ def judged(renderer, s) -> np.ndarray:
     return m
 
 
+def filter_settings(spec: str) -> dict:
+    """``"msm:bleeding=0.02:blur=3"`` -> {"filter": "msm", "bleeding": 0.02, "blur": 3.0}."""
+    name, *pairs = spec.split(":")
+    out: dict = {"filter": name}
+    for pair in pairs:
+        key, value = pair.split("=")
+        out[key] = float(value)
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenes", type=int, default=30)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--filters", default="pcss,msm,vsm")
+    ap.add_argument("--filters", default="pcss,msm,vsm",
+                    help="comma list; a filter may carry shadow settings: msm:bleeding=0.02")
     ap.add_argument("--rays", type=int, default=64)
+    ap.add_argument("--all", action="store_true", help="print every scene's figures")
     args = ap.parse_args()
     filters = args.filters.split(",")
     rng = np.random.default_rng(args.seed)
@@ -86,12 +98,15 @@ def main() -> None:
             m = judged(r, s)
             for f in filters:
                 t = s.model_copy(deep=True)
-                t.lights[1].shadow = t.lights[1].shadow.model_copy(update={"filter": f})
+                t.lights[1].shadow = t.lights[1].shadow.model_copy(update=filter_settings(f))
                 vis = r.render_aovs(t, ["visibility"])["visibility1"]
                 pen = m & (((ref > 0.02) & (ref < 0.98)) | ((vis > 0.02) & (vis < 0.98)))
                 maes[f].append(float(np.abs(vis - ref)[pen].mean()) if pen.any() else 0.0)
                 bad = ((ref < 0.85) & (vis > 0.99)) | ((ref > 0.99) & (vis < 0.85))
                 gross[f].append(float((bad & m).sum() / max(m.sum(), 1)))
+            if args.all:
+                print(f"scene {k:2d}: " + "  ".join(
+                    f"{f} {maes[f][-1]:.3f} / {gross[f][-1]:.4f}" for f in filters), flush=True)
     print(f"{args.scenes} random scenes (seed {args.seed}), 128x96, buffer 2048, "
           f"reference {args.rays} rays")  # fmt: skip
     print("| filter | penumbra error: median | mean | worst | gross errors: median | worst |")

@@ -46,12 +46,13 @@ def test_pcss_finds_its_blockers(family_results):
 
 
 def test_msm_is_right_and_smooth(family_results):
-    """Worst of six scenes, measured: pen_mae 0.07, area 0.77-1.49, grain <= 0.06
-    (0.02 where penumbrae span several pixels), bleed 0.10 (the pole's foot)."""
+    """Worst of six scenes, measured: pen_mae 0.050, area 1.01-1.24, grain <= 0.048
+    (0.014-0.022 where penumbrae span several pixels), bleed 0. The issue's
+    targets: pen_mae 0.10, area 0.6-1.6, bleed 0.02 (asserted), grain 0.02."""
     rows = family_results["msm"]
     assert max(m["pen_mae"] for m in rows) <= 0.10
     assert 0.6 <= min(m["area"] for m in rows) and max(m["area"] for m in rows) <= 1.6
-    assert max(m["bleed"] for m in rows) <= 0.12
+    assert max(m["bleed"] for m in rows) <= 0.02
     # smooth on every scene with a wide penumbra (measured 0.013-0.024: mostly the
     # 256-ray reference's own noise; PCSS unfiltered measured 0.03-0.05 there)
     for ms in rows:
@@ -59,19 +60,39 @@ def test_msm_is_right_and_smooth(family_results):
             assert ms["grain"] < 0.03
 
 
-def test_every_moment_filter_shadows_and_follows_the_penumbra(family_results):
-    for f in ("vsm", "evsm"):
+def test_every_moment_filter_meets_the_targets(family_results):
+    """vsm, evsm and msm within the issue's targets for the moment filters.
+    Measured, worst of six scenes: pen_mae 0.051 / 0.057 / 0.050, area 1.00-1.30,
+    bleed 0. evsm's blocker estimate was its negative warp's mean taken as a
+    depth, a soft minimum biased towards the light by log(blocker share) / c-:
+    penumbrae half as wide (pen_mae 0.119, area 0.49-0.94 here)."""
+    for f in ("vsm", "evsm", "msm"):
         rows = family_results[f]
-        assert max(m["pen_mae"] for m in rows) <= 0.2, f
-        # bleed is a share of the umbra's pixels: judged where there are enough
-        # of them for a share (a pole's foot can have 9: one pixel is 0.11)
-        assert max(m["bleed"] for m in rows if m["umbra_pixels"] >= 30) <= 0.15, f
-    # vsm within the issue's targets for the moment filters (measured here: pen_mae
-    # 0.077, area 0.75-1.30, bleed 0; with Lauritzen's bleeding 0.3, pen_mae 0.15)
-    rows = family_results["vsm"]
-    assert max(m["pen_mae"] for m in rows) <= 0.10
-    assert 0.6 <= min(m["area"] for m in rows) and max(m["area"] for m in rows) <= 1.6
-    assert max(m["bleed"] for m in rows) <= 0.02
+        assert max(m["pen_mae"] for m in rows) <= 0.10, f
+        assert 0.6 <= min(m["area"] for m in rows), f
+        assert max(m["area"] for m in rows) <= 1.6, f
+        assert max(m["bleed"] for m in rows) <= 0.02, f
+
+
+@pytest.fixture(scope="module")
+def eighth_scene(_session_renderer):
+    """(scene, reference, mask) of the family's eighth scene at 192 x 144."""
+    fam = soft_family(8, seed=0, width=192, height=144)[7]
+    _m, _v, ref, mask = evaluate(_session_renderer, fam, "hard")
+    return fam, ref, mask
+
+
+@pytest.mark.parametrize("filt", ["vsm", "evsm", "msm"])
+def test_moment_filters_find_the_outer_penumbra(_session_renderer, eighth_scene, filt):
+    """The family's eighth scene (a spot light over a resting torus) has an outer
+    penumbra whose blockers were too few for one of the blocker search's regions
+    and outside the light's cone for the next (three regions 3 octaves apart): it
+    came out lit, the penumbra cut short (pen_mae 0.059 vsm and msm, 0.109 evsm,
+    measured). Five regions 1.5 octaves apart: 0.032."""
+    fam, ref, mask = eighth_scene
+    m, _v, _ref, _mask = evaluate(_session_renderer, fam, filt, ref, mask)
+    assert m["penumbra_pixels"] >= 40
+    assert m["pen_mae"] <= 0.045, m
 
 
 # --- the metrics themselves -------------------------------------------------------------

@@ -8,7 +8,7 @@
 // Light bleeding (a lit gap where shadows overlap): visibility below u_shadow_moment.x
 // is cut to 0 and the rest rescaled.
 // With a light size (u_shadow_size.y > 0), soft shadows with contact hardening at a
-// constant four fetches: the moments over the light's footprint (mip levels of
+// constant six fetches: the moments over the light's footprint (mip levels of
 // the search region, as PCSS's) give the blockers' mean depth (z_b = (E z - p z) /
 // (1 - p), p the lit share: variance soft shadow maps, Yang et al. 2010); the
 // penumbra width from similar triangles picks the level the visibility is read at.
@@ -37,6 +37,11 @@ float chebyshev(vec2 m, float t, float min_var) {
 float reduce_bleeding(float p, float amount) {
     return clamp((p - amount) / (1.0 - amount), 0.0, 1.0);
 }
+
+// the blocker search's region sizes, from the light's whole footprint down, and
+// the octaves between them
+const int SEARCH_LEVELS = 5;
+const float SEARCH_STEP = 1.5;
 
 // MSM: the shadow intensity (1 - visibility) of depth z from moments b (Hamburger,
 // Peters and Klein 2015, Algorithm 2)
@@ -83,14 +88,28 @@ float moments_visibility(vec4 m, int kind, float z, float bleeding) {
     return reduce_bleeding(v, bleeding);
 }
 
-// E[z] and E[z^2] of the region (the blocker estimate): EVSM keeps no plain
-// moments, so its negative warp's mean stands in (a soft minimum of the depths)
-vec2 plain_moments(vec4 m, int kind) {
+// The blockers of a region from its moments, as a lit share and one blocker
+// depth (exact for two depths, blockers and P's: Yang et al. 2010's estimate):
+// Chebyshev's bound is the lit share p, and E x = p t + (1 - p) x_b gives x_b.
+// EVSM keeps no plain moments; its negative warp n = -exp(-c w) stands in (the
+// positive's blockers vanish beside a receiver's e^c), unwarped after.
+float region_blockers(vec4 m, int kind, float z, out float zb) {
+    vec2 ms = m.xy;
+    float t = z;
+    float min_var = 1e-7;
     if (kind == FILTER_EVSM) {
-        float z = 0.5 - 0.5 * log(max(-m.z, 1e-30)) / float(EVSM_NEGATIVE);
-        return vec2(z, z * z);
+        float cn = float(EVSM_NEGATIVE);
+        t = -exp(-cn * (2.0 * z - 1.0));
+        ms = m.zw;
+        min_var = 1e-8 * cn * cn * t * t;
     }
-    return m.xy;
+    float lit = chebyshev(ms, t, min_var);
+    float xb = (ms.x - lit * t) / max(1.0 - lit, 1e-6);
+    if (kind == FILTER_EVSM) {
+        xb = 0.5 - 0.5 * log(max(-xb, 1e-30)) / float(EVSM_NEGATIVE);
+    }
+    zb = clamp(xb, 0.0, z);
+    return lit;
 }
 
 float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_bounds,
@@ -112,17 +131,21 @@ float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_
         float cone_unused;
         v = bounds_decide(bnd, cmp, k, sc, zr, search * bt + mp.w, mp.w, cone_unused);
     }
-    // The reads, one per pass of a loop: with a light size, three for the
-    // blockers' depth, then the visibility's at the level of the penumbra's
+    // The reads, one per pass of a loop: with a light size, SEARCH_LEVELS for
+    // the blockers' depth, then the visibility's at the level of the penumbra's
     // width; none where the bounds decided. llvmpipe runs a loop's passes
     // while any pixel of a block needs one (a loop whose count the compiler
     // cannot bound: RUNTIME_ONE), and every branch's body whatever the pixels
-    // take: written as straight code, a decided pixel would pay for all four.
+    // take: written as straight code, a decided pixel would pay for every read.
     //   The blockers' depth: moments over the whole footprint dilute a small
-    // blocker near P to nothing, so three region sizes are read (the footprint,
-    // 1/8 and 1/64 of it) and the finest that sees blockers is used (a wider one
-    // mixes in the blockers of neighbouring shadows).
-    int reads = (v >= 0.0 ? 0 : size > 0.0 ? 4 : 1) * RUNTIME_ONE;
+    // blocker near P to nothing, so regions from the footprint down to 1/64 of
+    // it are read, SEARCH_STEP octaves apart, and the finest that sees blockers
+    // within their cone is used (a wider one mixes in the blockers of
+    // neighbouring shadows). With three reads 3 octaves apart, an outer
+    // penumbra's blockers were too few for one region and outside the cone of
+    // the next, and it came out lit (on the soft-shadow family, msm's worst
+    // pen_mae 0.067 -> 0.060, vsm's area 0.55 -> 0.83 at the low end).
+    int reads = (v >= 0.0 ? 0 : size > 0.0 ? SEARCH_LEVELS + 1 : 1) * RUNTIME_ONE;
     float search_texels = search / texel.x;
     // a bilinear read at level L spans 2^(L+1) texels: a disc of diameter 2r
     // wants L = log2(r)
@@ -135,11 +158,10 @@ float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_
     int pass = 0;
     do {
         bool blockers = pass < reads - 1;   // else the visibility's read
-        float lj = blockers ? max(ls - 3.0 * float(reads - 2 - pass), 0.0) : lod;
+        float lj = blockers ? max(ls - SEARCH_STEP * float(reads - 2 - pass), 0.0) : lod;
         m = textureLod(mom, clamp_tile(sc.uv, sc.tile, texel * exp2(lj)), lj);
-        vec2 ms = plain_moments(m, kind);
-        float lj_lit = chebyshev(ms, z, 1e-7);
-        float zbj = clamp((ms.x - lj_lit * z) / max(1.0 - lj_lit, 1e-6), 0.0, z);
+        float zbj;
+        float lj_lit = region_blockers(m, kind, z, zbj);
         // blockers at zbj reach P only from within the light's cone at that
         // depth: a region much wider than the cone sees blockers that are not P's
         float zl = mr.x + zbj * (mr.y - mr.x);
