@@ -95,6 +95,42 @@ def test_moment_filters_find_the_outer_penumbra(_session_renderer, eighth_scene,
     assert m["pen_mae"] <= 0.045, m
 
 
+def _grazing_floor(filt: str) -> gloam.Scene:
+    """A spot light 1.24 m over a floor, a torus at its height beyond: the floor,
+    seen at a grazing angle, lies within the casters' depths."""
+    light = {"type": "spot", "position": [2.6, 1.24, -1.0], "target": [0.77, 0.0, -1.29],
+             "radius": 0.22, "inner": 30, "outer": 53, "intensity": 10,
+             "shadow": {"filter": filt}}  # fmt: skip
+    return gloam.scene_from_dict(
+        {
+            "render": {"width": 128, "height": 96, "samples": 1},
+            "camera": {"position": [-5.9, 4.3, -0.95], "target": [0, 0, 0], "fov": 50},
+            "lights": [{"type": "ambient", "intensity": 0.2}, light],
+            "objects": [
+                {"name": "ground", "mesh": "plane", "size": 20},
+                {"name": "torus", "mesh": "torus", "position": [-1.15, 1.25, -1.75]},
+            ],
+        }
+    )
+
+
+def test_msm_does_not_shadow_a_tilted_receiver_with_itself(renderer):
+    """MSM's reconstruction counts the nearer half of a receiver's own depths under
+    a wide read as blockers (Chebyshev's bound is 1 there): a grey band across a
+    lit floor at a grazing angle, 248 of its 10180 lit pixels below 0.9 (measured
+    with the query depth at P). Moved towards the light by the receiver's spread
+    (receiver_spread): 1."""
+    from gloam.techniques.shadows.raytraced import visibility_from_renderer
+
+    s = _grazing_floor("msm")
+    ref = visibility_from_renderer(renderer, s, 1, 64, seed=3)
+    pos = renderer.render_aovs(s, ["position"])["position"]
+    lit = np.isfinite(pos[..., 0]) & (ref > 0.99)
+    assert lit.sum() > 5000
+    vis = renderer.render_aovs(s, ["visibility"])["visibility1"]
+    assert (vis[lit] < 0.9).sum() <= 10, (vis[lit] < 0.9).sum()
+
+
 # --- the metrics themselves -------------------------------------------------------------
 
 

@@ -16,7 +16,7 @@
 // Where the depth bounds (bounds_decide, shadow_map.glsl) show that no texel within
 // the light's reach is nearer than P, or that every one is, the result is 1 or 0
 // with no moment read.
-// Reads: u_shadow_moment[k] (x: bleeding, y: moment texels per tile, z: top mip
+// Reads: u_shadow_moment[k] (x: bleeding, y: the prefilter's sigma in moment texels, z: top mip
 // level, w: the prefilter's reach in buffer texels), u_shadow_moment_range[k],
 // u_shadow_bounds_k, and shadow_map.glsl's per-slot uniforms.
 
@@ -41,6 +41,7 @@ float reduce_bleeding(float p, float amount) {
 // the blocker search's region sizes, from the light's whole footprint down, and
 // the octaves between them
 const int SEARCH_LEVELS = 5;
+
 const float SEARCH_STEP = 1.5;
 
 // MSM: the shadow intensity (1 - visibility) of depth z from moments b (Hamburger,
@@ -112,6 +113,27 @@ float region_blockers(vec4 m, int kind, float z, out float zb) {
     return lit;
 }
 
+// The spread (one standard deviation, in z) of a tilted receiver's own depths
+// under a moment read at level `lod`: its tangent plane's buffer depth varies by
+// sc.grad . duv (receiver_plane), and per axis the read spans 4^lod / 4 texels^2
+// (box-filtered mip levels, read bilinearly) plus the prefilter's sigma^2. MSM
+// counts the receiver's nearer half as blockers (its reconstruction, unlike
+// Chebyshev's bound, is not 1 where P lies at the mean), so its query depth moves
+// this far towards the light: on the random family (benchmarks/soft_random.py:
+// floors at grazing angles, curved receivers) its median / worst penumbra error
+// went 0.084 / 0.282 -> 0.069 / 0.198 (half of it: 0.074 / 0.174, twice: worse;
+// vsm and evsm only lost by it). A receiver beyond the casters' depths reads 1
+// wherever it lies: no spread.
+float receiver_spread(int k, ShadowCoord sc, float zr, float lod, float texel, float sigma) {
+    vec4 sz = u_shadow_size[k];
+    vec2 mr = u_shadow_moment_range[k];
+    // d(moment depth) / d(buffer depth)
+    float dz = (u_shadow_light[k].w > 0.5 ? zr * zr * (sz.w - sz.z) / (sz.z * sz.w) : sz.w - sz.z)
+               / (mr.y - mr.x);
+    float kernel = texel * texel * (0.25 * exp2(2.0 * lod) + sigma * sigma);
+    return zr < mr.y ? abs(dz) * sqrt(dot(sc.grad, sc.grad) * kernel) : 0.0;
+}
+
 float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_bounds,
                      int k, int kind, ShadowCoord sc) {
     vec4 mp = u_shadow_moment[k];
@@ -176,5 +198,6 @@ float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_
             lod = clamp(log2(max(w / texel.x, 1.0)), 0.0, top);
         }
     } while (++pass < reads);
+    if (kind == FILTER_MSM) z -= receiver_spread(k, sc, zr, lod, texel.x, mp.y);
     return v >= 0.0 ? v : moments_visibility(m, kind, z, mp.x);
 }

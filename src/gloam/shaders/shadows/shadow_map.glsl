@@ -154,8 +154,11 @@ uniform sampler2D u_shadow_bounds_3;
 #endif
 #endif
 
-// the tap filters (pcf, pcss): stochastic taps, and a receiver plane per lookup
+// the tap filters (pcf, pcss): stochastic taps
 #define STOCHASTIC(kind) ((kind) == FILTER_PCF || (kind) == FILTER_PCSS)
+// the filters that use the receiver's tangent plane (ShadowCoord.grad): the tap
+// filters' compares, msm's receiver_spread
+#define RECEIVER_PLANE(kind) (STOCHASTIC(kind) || (kind) == FILTER_MSM)
 
 // the radius (world units, at the receiver) of the last PCF/PCSS kernel: the
 // quad average of shadows/shadows.glsl is applied only to kernels wider than a pixel
@@ -328,7 +331,8 @@ ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized, bool plan
     sc.uv = uvd.xy;
     sc.depth = uvd.z - u_shadow_params[k].x;
     sc.z = uvd.z;   // PCSS: made linear there (linear_depth)
-    // the tap filters' receiver plane (`plane` is a literal per slot: no cost elsewhere)
+    // the receiver plane, for RECEIVER_PLANE's filters (`plane` is a literal per
+    // slot: no cost elsewhere)
     sc.grad = plane ? receiver_plane(k, cube, P + N * offset, N,
                                      offset + u_shadow_texel[k] * dist * 4.0, sc)
                     : vec2(0.0);
@@ -574,7 +578,7 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, sampler2D
     bool front = dot(gl_FrontFacing ? N : -N, lp.xyz - P * lp.w) > 0.0;
     float v = front ? 1.0 : 0.0;
     int run = front && light_in_cone(i, P) ? 1 : 0;
-    ShadowCoord sc = shadow_coord(k, cube, P, N, STOCHASTIC(kind));
+    ShadowCoord sc = shadow_coord(k, cube, P, N, RECEIVER_PLANE(kind));
     // outside a one-view buffer (a directional view fitted to the casters): lit
     vec2 inside = step(vec2(0.0), sc.uv) * step(sc.uv, vec2(1.0));
     if (cube == 0 && inside.x * inside.y == 0.0) run = 0;

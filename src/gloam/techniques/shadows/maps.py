@@ -550,7 +550,7 @@ class ShadowMaps:
             # w: the prefilter's reach in buffer texels (the Gaussian's 2.5 sigma and
             # a bilinear read of moment texels), the margin of the bounds test
             reach = 1.25 * float(sh.blur) + 2.0 * sh.size / mm.tile if mm else 0.0
-            moment.append((mm.bleeding, mm.tile, mm.top, reach) if mm else (0.0, 0.0, 0.0, 0.0))
+            moment.append((mm.bleeding, mm.sigma, mm.top, reach) if mm else (0.0, 0.0, 0.0, 0.0))
             mrange.append(fr.caster_range)
         if slots:
             u["u_shadow_faces"] = np.array(faces, "i4").tobytes()

@@ -47,6 +47,7 @@ class MomentMap:
     tile: int  # moment texels per tile side
     top: float  # the coarsest mip level
     bleeding: float
+    sigma: float  # the prefilter's Gaussian, in moment texels
     ms: float = 0.0  # the prefilter's GPU time (with a finish), for the benchmark
 
     def release(self) -> None:
@@ -113,4 +114,5 @@ def build(renderer, depth_texture, frustum, shadow) -> MomentMap:
     ctx.finish()
     renderer.stats["moment_prefilters"] += 1
     return MomentMap(tex, scratch, fbo, sfbo, m, float(math.log2(m)), float(bleeding),
+                     sigma if sigma > 0.05 else 0.0,
                      (time.perf_counter() - t0) * 1000)  # fmt: skip
