@@ -46,23 +46,24 @@ def test_pcss_finds_its_blockers(family_results):
 
 
 def test_msm_is_right_and_smooth(family_results):
-    """Worst of six scenes, measured: pen_mae 0.050, area 1.01-1.24, grain <= 0.048
-    (0.014-0.022 where penumbrae span several pixels), bleed 0. The issue's
-    targets: pen_mae 0.10, area 0.6-1.6, bleed 0.02 (asserted), grain 0.02."""
+    """Worst of six scenes, measured: pen_mae 0.043, area 0.91-1.05, grain 0.024
+    (0.013-0.021 where penumbrae span several pixels: mostly the 256-ray
+    reference's own noise), bleed 0. The issue's targets: pen_mae 0.10, area
+    0.6-1.6, bleed 0.02 (asserted), grain 0.02. With the visibility read once at
+    its mip level (a block not centred on P) grain was 0.048 and pen_mae 0.050."""
     rows = family_results["msm"]
     assert max(m["pen_mae"] for m in rows) <= 0.10
     assert 0.6 <= min(m["area"] for m in rows) and max(m["area"] for m in rows) <= 1.6
     assert max(m["bleed"] for m in rows) <= 0.02
-    # smooth on every scene with a wide penumbra (measured 0.013-0.024: mostly the
-    # 256-ray reference's own noise; PCSS unfiltered measured 0.03-0.05 there)
-    for ms in rows:
+    assert max(m["grain"] for m in rows) <= 0.032
+    for ms in rows:  # smooth where the penumbra spans several pixels
         if ms["penumbra_pixels"] > 1000:
-            assert ms["grain"] < 0.03
+            assert ms["grain"] < 0.025
 
 
 def test_every_moment_filter_meets_the_targets(family_results):
     """vsm, evsm and msm within the issue's targets for the moment filters.
-    Measured, worst of six scenes: pen_mae 0.051 / 0.057 / 0.050, area 1.00-1.30,
+    Measured, worst of six scenes: pen_mae 0.043 / 0.044 / 0.043, area 0.89-1.07,
     bleed 0. evsm's blocker estimate was its negative warp's mean taken as a
     depth, a soft minimum biased towards the light by log(blocker share) / c-:
     penumbrae half as wide (pen_mae 0.119, area 0.49-0.94 here)."""
@@ -88,7 +89,8 @@ def test_moment_filters_find_the_outer_penumbra(_session_renderer, eighth_scene,
     penumbra whose blockers were too few for one of the blocker search's regions
     and outside the light's cone for the next (three regions 3 octaves apart): it
     came out lit, the penumbra cut short (pen_mae 0.059 vsm and msm, 0.109 evsm,
-    measured). Five regions 1.5 octaves apart: 0.032."""
+    measured). Five regions 1.5 octaves apart: 0.032 (0.020 with the visibility's
+    four reads)."""
     fam, ref, mask = eighth_scene
     m, _v, _ref, _mask = evaluate(_session_renderer, fam, filt, ref, mask)
     assert m["penumbra_pixels"] >= 40

@@ -8,7 +8,7 @@
 // Light bleeding (a lit gap where shadows overlap): visibility below u_shadow_moment.x
 // is cut to 0 and the rest rescaled.
 // With a light size (u_shadow_size.y > 0), soft shadows with contact hardening at a
-// constant six fetches: the moments over the light's footprint (mip levels of
+// constant number of fetches (five, then four): the moments over the light's footprint (mip levels of
 // the search region, as PCSS's) give the blockers' mean depth (z_b = (E z - p z) /
 // (1 - p), p the lit share: variance soft shadow maps, Yang et al. 2010); the
 // penumbra width from similar triangles picks the level the visibility is read at.
@@ -153,12 +153,13 @@ float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_
         float cone_unused;
         v = bounds_decide(bnd, cmp, k, sc, zr, search * bt + mp.w, mp.w, cone_unused);
     }
-    // The reads, one per pass of a loop: with a light size, SEARCH_LEVELS for
-    // the blockers' depth, then the visibility's at the level of the penumbra's
-    // width; none where the bounds decided. llvmpipe runs a loop's passes
-    // while any pixel of a block needs one (a loop whose count the compiler
-    // cannot bound: RUNTIME_ONE), and every branch's body whatever the pixels
-    // take: written as straight code, a decided pixel would pay for every read.
+    // The reads, one per pass of two loops: with a light size, SEARCH_LEVELS
+    // for the blockers' depth, then the visibility's at the level of the
+    // penumbra's width; none where the bounds decided. llvmpipe runs a loop's
+    // passes while any pixel of a block needs one (a loop whose count the
+    // compiler cannot bound: RUNTIME_ONE), and every branch's body whatever the
+    // pixels take: written as straight code, a decided pixel would pay for
+    // every read.
     //   The blockers' depth: moments over the whole footprint dilute a small
     // blocker near P to nothing, so regions from the footprint down to 1/64 of
     // it are read, SEARCH_STEP octaves apart, and the finest that sees blockers
@@ -167,37 +168,51 @@ float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_
     // penumbra's blockers were too few for one region and outside the cone of
     // the next, and it came out lit (on the soft-shadow family, msm's worst
     // pen_mae 0.067 -> 0.060, vsm's area 0.55 -> 0.83 at the low end).
-    int reads = (v >= 0.0 ? 0 : size > 0.0 ? SEARCH_LEVELS + 1 : 1) * RUNTIME_ONE;
-    float search_texels = search / texel.x;
+    int searches = (v < 0.0 && size > 0.0 ? SEARCH_LEVELS : 0) * RUNTIME_ONE;
     // a bilinear read at level L spans 2^(L+1) texels: a disc of diameter 2r
     // wants L = log2(r)
-    float ls = clamp(log2(max(search_texels, 1.0)), 0.0, top);
+    float ls = clamp(log2(max(search / texel.x, 1.0)), 0.0, top);
     float lit = 1.0;
     float zb = z;
-    float lod = 0.0;
     vec2 mr = u_shadow_moment_range[k];
-    vec4 m = vec4(0.0);
-    int pass = 0;
-    do {
-        bool blockers = pass < reads - 1;   // else the visibility's read
-        float lj = blockers ? max(ls - SEARCH_STEP * float(reads - 2 - pass), 0.0) : lod;
-        m = textureLod(mom, clamp_tile(sc.uv, sc.tile, texel * exp2(lj)), lj);
+    for (int pass = 0; pass < searches; ++pass) {
+        float lj = max(ls - SEARCH_STEP * float(SEARCH_LEVELS - 1 - pass), 0.0);
+        vec4 mj = textureLod(mom, clamp_tile(sc.uv, sc.tile, texel * exp2(lj)), lj);
         float zbj;
-        float lj_lit = region_blockers(m, kind, z, zbj);
+        float lj_lit = region_blockers(mj, kind, z, zbj);
         // blockers at zbj reach P only from within the light's cone at that
         // depth: a region much wider than the cone sees blockers that are not P's
         float zl = mr.x + zbj * (mr.y - mr.x);
         bool fits = exp2(lj) <= max(2.0 * light_cone(k, zr, zl, sc.tile) / texel.x, 2.0);
-        if (blockers && fits && lj_lit < 0.98 && lit >= 0.98) {
+        if (fits && lj_lit < 0.98 && lit >= 0.98) {
             lit = lj_lit;
             zb = zbj;
         }
-        if (lit < 0.98) {   // the penumbra's width picks the visibility's level
-            float zbl = mr.x + zb * (mr.y - mr.x);
-            float w = light_cone(k, zr, zbl, sc.tile);
-            lod = clamp(log2(max(w / texel.x, 1.0)), 0.0, top);
-        }
-    } while (++pass < reads);
+    }
+    // the penumbra's width picks the visibility's level
+    float lod = 0.0;
+    if (lit < 0.98) {
+        float w = light_cone(k, zr, mr.x + zb * (mr.y - mr.x), sc.tile);
+        lod = clamp(log2(max(w / texel.x, 1.0)), 0.0, top);
+    }
+    //   The visibility's read. A mip level's texels are a grid: one read at
+    // level L averages a block that is not centred on P, by up to half a texel
+    // of L, so a penumbra's edge moved with P's place in the block (grain along
+    // narrow penumbrae, the shadow's rim offset). Four reads at level L - 1,
+    // +-d along each axis, have the same spread per axis (4^(L-1) / 4 + d^2 / 2
+    // = 4^L / 4) from a grid twice as fine, with their offsets centred on P
+    // (soft-shadow family: msm's worst pen_mae 0.054 -> 0.044, median 0.040 ->
+    // 0.023, worst grain 0.047 -> 0.023). Below level 1, one read at level 0.
+    float lv = max(lod - 1.0, 0.0);
+    float d = sqrt(0.5 * max(exp2(2.0 * lod) - exp2(2.0 * lv), 0.0)) * texel.x;
+    int visibility = (v < 0.0 ? (lod > 0.0 ? 4 : 1) : 0) * RUNTIME_ONE;
+    vec4 m = vec4(0.0);
+    for (int i = 0; i < visibility; ++i) {
+        vec2 o = (i & 1) == 0 ? vec2(d, 0.0) : vec2(0.0, d);
+        o = i < 2 ? o : -o;
+        m += textureLod(mom, clamp_tile(sc.uv + o, sc.tile, texel * exp2(lv)), lv);
+    }
+    m /= float(max(visibility, 1));
     if (kind == FILTER_MSM) z -= receiver_spread(k, sc, zr, lod, texel.x, mp.y);
     return v >= 0.0 ? v : moments_visibility(m, kind, z, mp.x);
 }
