@@ -272,7 +272,8 @@ class Shadow(Model):
         ge=0.0,
         lt=1.0,
         description="vsm, evsm, msm: light-bleeding reduction, visibility below it cut to "
-        "0 (default: 0.02 with a light size; without, 0.1 vsm, 0.05 evsm and msm)",
+        "0 (default: with a light size 0.03 vsm and msm, 0.05 evsm; without, 0.1 vsm, "
+        "0.05 evsm and msm)",
     )
     cull: Literal["none", "front", "back"] = Field("none", description="shadow-pass face culling")
     receiver: str | None = Field(None, description="planar: name of the receiving planar object")

@@ -25,17 +25,20 @@ from ...core.state import PassState
 MAX_MOMENT_SIZE = 2048
 MAX_POINT_MOMENT_SIZE = 1024
 #: light-bleeding reduction when the scene gives none, for a light without a size
-#: (a fixed blur). vsm: the smallest amount that kept the soft-shadow family's
-#: umbrae dark when it was chosen (worst bleed 0.105 at 0, 0.053 at 0.05, 0.002 at
-#: 0.1); Lauritzen's usual 0.3 cut its penumbrae to half their area. evsm, msm: 0.05
+#: (a fixed blur: no depth bounds). vsm: the smallest amount that kept the
+#: soft-shadow family's umbrae dark before the bounds (worst bleed 0.105 at 0,
+#: 0.053 at 0.05, 0.002 at 0.1); Lauritzen's usual 0.3 cut its penumbrae to half
+#: their area. evsm, msm: 0.05
 DEFAULT_BLEEDING = {"vsm": 0.1, "evsm": 0.05, "msm": 0.05}
 #: ... and with a light size: there the depth bounds decide the umbrae whose whole
 #: region is nearer than P (the overlapping shadows where a moment filter bleeds),
-#: and a cut only darkens the inner penumbra. On the soft-shadow family, worst
-#: pen_mae / bleed for msm at 0.05: 0.060 / 0.006, at 0.02: 0.054 / 0.011, at 0:
-#: 0.051 / 0.014 with the area up to 1.54 (vsm and evsm alike); on the random
-#: family (benchmarks/soft_random.py) 0.02 is as good as 0 and better than 0.05
-SOFT_BLEEDING = 0.02
+#: and a cut only darkens the inner penumbra. The least that keeps the
+#: soft-shadow family's worst bleed within 0.02 with a margin: worst pen_mae /
+#: bleed at 0.02, 0.03 and 0.05: msm 0.044 / 0.018, 0.044 / 0.015, 0.044 / 0.010
+#: (grain 0.023, 0.023, 0.028); vsm 0.044 / 0.019, 0.044 / 0.017; evsm 0.050 /
+#: 0.023, 0.047 / 0.019, 0.044 / 0.015. The random family
+#: (benchmarks/soft_random.py) does not tell them apart.
+SOFT_BLEEDING = {"vsm": 0.03, "evsm": 0.05, "msm": 0.03}
 
 
 @dataclass
@@ -110,7 +113,8 @@ def build(renderer, depth_texture, frustum, shadow) -> MomentMap:
     tex.filter = (ctx.LINEAR_MIPMAP_LINEAR, ctx.LINEAR)
     bleeding = shadow.bleeding
     if bleeding is None:
-        bleeding = SOFT_BLEEDING if frustum.light_size > 0 else DEFAULT_BLEEDING[shadow.filter]
+        table = SOFT_BLEEDING if frustum.light_size > 0 else DEFAULT_BLEEDING
+        bleeding = table[shadow.filter]
     ctx.finish()
     renderer.stats["moment_prefilters"] += 1
     return MomentMap(tex, scratch, fbo, sfbo, m, float(math.log2(m)), float(bleeding),
