@@ -115,7 +115,7 @@ float region_blockers(vec4 m, int kind, float z, out float zb) {
 
 // The spread (one standard deviation, in z) of a tilted receiver's own depths
 // under a moment read at level `lod`: its tangent plane's buffer depth varies by
-// sc.grad . duv (receiver_plane), and per axis the read spans 4^lod / 4 texels^2
+// sc.grad . duv (screen_plane), and per axis the read spans 4^lod / 4 texels^2
 // (box-filtered mip levels, read bilinearly) plus the prefilter's sigma^2. MSM
 // counts the receiver's nearer half as blockers (its reconstruction, unlike
 // Chebyshev's bound, is not 1 where P lies at the mean), so its query depth moves

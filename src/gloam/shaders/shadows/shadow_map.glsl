@@ -157,8 +157,9 @@ uniform sampler2D u_shadow_bounds_3;
 // the tap filters (pcf, pcss): stochastic taps
 #define STOCHASTIC(kind) ((kind) == FILTER_PCF || (kind) == FILTER_PCSS)
 // the filters that use the receiver's tangent plane (ShadowCoord.grad): the tap
-// filters' compares, msm's receiver_spread
-#define RECEIVER_PLANE(kind) (STOCHASTIC(kind) || (kind) == FILTER_MSM)
+// filters' compares (1: receiver_plane), msm's receiver_spread (2: screen_plane,
+// a magnitude is all it needs)
+#define RECEIVER_PLANE(kind) (STOCHASTIC(kind) ? 1 : (kind) == FILTER_MSM ? 2 : 0)
 
 // the radius (world units, at the receiver) of the last PCF/PCSS kernel: the
 // quad average of shadows/shadows.glsl is applied only to kernels wider than a pixel
@@ -308,7 +309,22 @@ vec2 receiver_plane(int k, int cube, vec3 Po, vec3 N, float e, ShadowCoord sc) {
     return vec2(b.y * a.z - a.y * b.z, a.x * b.z - b.x * a.z) / det;
 }
 
-ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized, bool plane) {
+// The receiver plane's gradient from the screen derivatives of P's shadow
+// coordinate (the pixel's quad): cheaper than receiver_plane's two projections,
+// rougher (a quad across a silhouette or a cube face's edge: none). Derivatives:
+// shadow_lookup runs in uniform control flow (every slot, unconditionally).
+vec2 screen_plane(ShadowCoord sc) {
+    vec2 ux = dFdx(sc.uv), uy = dFdy(sc.uv);
+    float zx = dFdx(sc.z), zy = dFdy(sc.z);
+    float det = ux.x * uy.y - ux.y * uy.x;
+    float span = length(ux) + length(uy);
+    bool face = dFdx(sc.tile.x) == 0.0 && dFdy(sc.tile.x) == 0.0
+             && dFdx(sc.tile.y) == 0.0 && dFdy(sc.tile.y) == 0.0;
+    if (!face || abs(det) < 1e-4 * span * span) return vec2(0.0);
+    return vec2(zx * uy.y - ux.y * zy, ux.x * zy - uy.x * zx) / det;
+}
+
+ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized, int plane) {
     float n_len = length(N_unnormalized);
     vec3 N = N_unnormalized / n_len;
     vec4 light = u_shadow_light[k];
@@ -333,9 +349,9 @@ ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized, bool plan
     sc.z = uvd.z;   // PCSS: made linear there (linear_depth)
     // the receiver plane, for RECEIVER_PLANE's filters (`plane` is a literal per
     // slot: no cost elsewhere)
-    sc.grad = plane ? receiver_plane(k, cube, P + N * offset, N,
-                                     offset + u_shadow_texel[k] * dist * 4.0, sc)
-                    : vec2(0.0);
+    sc.grad = plane == 1 ? receiver_plane(k, cube, P + N * offset, N,
+                                          offset + u_shadow_texel[k] * dist * 4.0, sc)
+            : plane == 2 ? screen_plane(sc) : vec2(0.0);
     return sc;
 }
 
