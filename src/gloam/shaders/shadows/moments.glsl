@@ -8,16 +8,16 @@
 // Light bleeding (a lit gap where shadows overlap): visibility below u_shadow_moment.x
 // is cut to 0 and the rest rescaled.
 // With a light size (u_shadow_size.y > 0), soft shadows with contact hardening at a
-// constant number of fetches (five, then four): the moments over the light's footprint (mip levels of
-// the search region, as PCSS's) give the blockers' mean depth (z_b = (E z - p z) /
+// constant number of fetches (five, then four): the moments over the light's
+// footprint (mip levels of the search region, as PCSS's) give the blockers' mean depth (z_b = (E z - p z) /
 // (1 - p), p the lit share: variance soft shadow maps, Yang et al. 2010); the
 // penumbra width from similar triangles picks the level the visibility is read at.
 // Without one, the Gaussian prefilter (shadow.blur) is the penumbra.
 // Where the depth bounds (bounds_decide, shadow_map.glsl) show that no texel within
 // the light's reach is nearer than P, or that every one is, the result is 1 or 0
 // with no moment read.
-// Reads: u_shadow_moment[k] (x: bleeding, y: the prefilter's sigma in moment texels, z: top mip
-// level, w: the prefilter's reach in buffer texels), u_shadow_moment_range[k],
+// Reads: u_shadow_moment[k] (x: bleeding, y: the prefilter's sigma in moment texels,
+// z: top mip level, w: the prefilter's reach in buffer texels), u_shadow_moment_range[k],
 // u_shadow_bounds_k, and shadow_map.glsl's per-slot uniforms.
 
 uniform vec2 u_shadow_moment_range[SHADOW_SLOTS];   // the casters' linear depths
@@ -41,7 +41,6 @@ float reduce_bleeding(float p, float amount) {
 // the blocker search's region sizes, from the light's whole footprint down, and
 // the octaves between them
 const int SEARCH_LEVELS = 5;
-
 const float SEARCH_STEP = 1.5;
 
 // MSM: the shadow intensity (1 - visibility) of depth z from moments b (Hamburger,
@@ -125,11 +124,8 @@ float region_blockers(vec4 m, int kind, float z, out float zb) {
 // vsm and evsm only lost by it). A receiver beyond the casters' depths reads 1
 // wherever it lies: no spread.
 float receiver_spread(int k, ShadowCoord sc, float zr, float lod, float texel, float sigma) {
-    vec4 sz = u_shadow_size[k];
     vec2 mr = u_shadow_moment_range[k];
-    // d(moment depth) / d(buffer depth)
-    float dz = (u_shadow_light[k].w > 0.5 ? zr * zr * (sz.w - sz.z) / (sz.z * sz.w) : sz.w - sz.z)
-               / (mr.y - mr.x);
+    float dz = linear_depth_slope(k, zr) / (mr.y - mr.x);   // d(moment depth) / d(buffer depth)
     float kernel = texel * texel * (0.25 * exp2(2.0 * lod) + sigma * sigma);
     return zr < mr.y ? abs(dz) * sqrt(dot(sc.grad, sc.grad) * kernel) : 0.0;
 }
@@ -172,7 +168,7 @@ float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_
     // a bilinear read at level L spans 2^(L+1) texels: a disc of diameter 2r
     // wants L = log2(r)
     float ls = clamp(log2(max(search / texel.x, 1.0)), 0.0, top);
-    float lit = 1.0;
+    bool found = false;   // a region that sees blockers within their cone
     float zb = z;
     vec2 mr = u_shadow_moment_range[k];
     for (int pass = 0; pass < searches; ++pass) {
@@ -184,14 +180,14 @@ float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_
         // depth: a region much wider than the cone sees blockers that are not P's
         float zl = mr.x + zbj * (mr.y - mr.x);
         bool fits = exp2(lj) <= max(2.0 * light_cone(k, zr, zl, sc.tile) / texel.x, 2.0);
-        if (fits && lj_lit < 0.98 && lit >= 0.98) {
-            lit = lj_lit;
+        if (fits && lj_lit < 0.98 && !found) {
+            found = true;
             zb = zbj;
         }
     }
     // the penumbra's width picks the visibility's level
     float lod = 0.0;
-    if (lit < 0.98) {
+    if (found) {
         float w = light_cone(k, zr, mr.x + zb * (mr.y - mr.x), sc.tile);
         lod = clamp(log2(max(w / texel.x, 1.0)), 0.0, top);
     }

@@ -234,6 +234,12 @@ float linear_depth(int k, float d) {
     return 2.0 * sz.z * sz.w / (sz.w + sz.z - ndc * (sz.w - sz.z));   // perspective
 }
 
+// d(linear_depth) / d(buffer depth) at linear depth zr
+float linear_depth_slope(int k, float zr) {
+    vec4 sz = u_shadow_size[k];
+    return u_shadow_light[k].w < 0.5 ? sz.w - sz.z : zr * zr * (sz.w - sz.z) / (sz.z * sz.w);
+}
+
 // The light-clip position of P after the normal offset
 //   Po = P + N * normal_bias * texel(P) * max(sin(theta), 0.2)
 // (texel(P): world size of a shadow-map texel at P; theta: angle between N and L).
@@ -318,8 +324,7 @@ vec2 screen_plane(ShadowCoord sc) {
     float zx = dFdx(sc.z), zy = dFdy(sc.z);
     float det = ux.x * uy.y - ux.y * uy.x;
     float span = length(ux) + length(uy);
-    bool face = dFdx(sc.tile.x) == 0.0 && dFdy(sc.tile.x) == 0.0
-             && dFdx(sc.tile.y) == 0.0 && dFdy(sc.tile.y) == 0.0;
+    bool face = dFdx(sc.tile.xy) == vec2(0.0) && dFdy(sc.tile.xy) == vec2(0.0);
     if (!face || abs(det) < 1e-4 * span * span) return vec2(0.0);
     return vec2(zx * uy.y - ux.y * zy, ux.x * zy - uy.x * zx) / det;
 }

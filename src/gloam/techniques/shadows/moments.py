@@ -98,7 +98,8 @@ def build(renderer, depth_texture, frustum, shadow) -> MomentMap:
     renderer.fullscreen(prog)
     # 2. the Gaussian prefilter, both directions, inside each tile
     sigma = max(float(shadow.blur) * m / size, 0.0) / 2.0
-    if sigma > 0.05:
+    sigma = sigma if sigma > 0.05 else 0.0  # below: no blur pass
+    if sigma > 0.0:
         blur = renderer.programs.get("core/fullscreen.vert", "shadows/moments_blur.frag")
         set_uniform(blur, "u_sigma", sigma)
         set_uniform(blur, "u_tiles", tuple(map(float, tiles)))
@@ -117,6 +118,5 @@ def build(renderer, depth_texture, frustum, shadow) -> MomentMap:
         bleeding = table[shadow.filter]
     ctx.finish()
     renderer.stats["moment_prefilters"] += 1
-    return MomentMap(tex, scratch, fbo, sfbo, m, float(math.log2(m)), float(bleeding),
-                     sigma if sigma > 0.05 else 0.0,
+    return MomentMap(tex, scratch, fbo, sfbo, m, float(math.log2(m)), float(bleeding), sigma,
                      (time.perf_counter() - t0) * 1000)  # fmt: skip
