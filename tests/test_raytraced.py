@@ -186,6 +186,31 @@ def test_penumbra_widens_with_distance_from_the_occluder(renderer):
     assert widths[2] >= widths[0] + 4
 
 
+def test_square_sample_counts_stratify_both_dimensions():
+    """n = m^2 rays per pixel: one in each cell of an m x m grid of the two
+    sampling dimensions (so an edge across the light varies only the m or so cells
+    it crosses). On random straight edges across a small directional light the
+    mean |V - exact| of 256 rays is about 0.006; the Latin hypercube this replaced
+    gave 0.009, independent rays 0.02."""
+    from gloam.techniques.shadows.raytraced import _cone, _stratified
+
+    rng = np.random.default_rng(3)
+    u1, u2 = _stratified(rng, 500, 256)
+    cells = np.floor(u1 * 16) * 16 + np.floor(u2 * 16)
+    assert all(len(np.unique(c)) == 256 for c in cells)
+    a, b = _stratified(rng, 4, 7)  # not a square: a Latin hypercube
+    assert all(sorted(np.floor(x * 7)) == list(range(7)) for x in (*a, *b))
+
+    omc = 1 - math.cos(math.radians(1.0))
+    dirs = _cone(np.array([0.0, 0.0, 1.0]), np.float64(omc), *_stratified(rng, 4000, 256))
+    ang = rng.random(4000) * 2 * math.pi
+    h = rng.uniform(-0.95, 0.95, 4000)  # the edge's distance from the centre, in radii
+    side = dirs[..., 0] * np.cos(ang)[:, None] + dirs[..., 1] * np.sin(ang)[:, None]
+    got = (side > h[:, None] * math.sin(math.radians(1.0))).mean(axis=1)
+    err = np.abs(got - disc_visible(h))
+    assert err.mean() < 0.0075, err.mean()
+
+
 def test_seeded_determinism(renderer):
     s = cube_scene({"type": "point", "position": [0, 4, 0], "radius": 0.3})
     aov = renderer.render_aovs(s, ["position", "normal"], width=80, height=60)
