@@ -133,6 +133,68 @@ def test_msm_does_not_shadow_a_tilted_receiver_with_itself(renderer):
     assert (vis[lit] < 0.9).sum() <= 10, (vis[lit] < 0.9).sum()
 
 
+def _cube_light_scene(filt: str):
+    """A point light 2.2 m over a floor, casters on every side of it (so its buffer
+    is the six-face atlas), a pole whose long shadow crosses the faces' edges."""
+    return gloam.scene_from_dict(
+        {
+            "render": {"width": 320, "height": 200, "samples": 1},
+            "camera": {"position": [0, 6, 7], "target": [0, 0, 0], "fov": 60},
+            "lights": [
+                {"type": "ambient", "intensity": 0.2},
+                {"type": "point", "position": [0, 2.2, 0], "intensity": 10, "radius": 0.2,
+                 "shadow": {"filter": filt}},  # fmt: skip
+            ],
+            "objects": [
+                {"name": "ground", "mesh": "plane", "size": 20},
+                {"name": "ball", "mesh": "sphere", "radius": 0.4, "position": [1.5, 0.6, 0.5]},
+                {"name": "pole", "mesh": "cylinder", "radius": 0.08, "height": 2.0,
+                 "position": [-1.2, 1.0, 1.0]},  # fmt: skip
+                {"name": "box", "mesh": "cube", "size": 0.6, "position": [0.3, 0.3, -1.6]},
+                {"name": "box2", "mesh": "cube", "size": 0.5, "position": [-1.5, 0.25, -1.2]},
+            ],
+        }
+    )
+
+
+@pytest.fixture(scope="module")
+def cube_light_reference(_session_renderer):
+    """(reference visibility, floor penumbra near a cube face's edge, elsewhere)."""
+    from gloam.techniques.shadows.raytraced import visibility_from_renderer
+
+    s = _cube_light_scene("msm")
+    ref = visibility_from_renderer(_session_renderer, s, 1, 64, seed=1)
+    pos = _session_renderer.render_aovs(s, ["position"])["position"]
+    floor = np.isfinite(pos).all(axis=-1) & (np.abs(pos[..., 1]) < 1e-3)
+    d = np.abs(pos - np.array(s.lights[1].position))
+    ax, ay, az = d[..., 0], d[..., 1], d[..., 2]
+    # metres (on the floor) to the nearest line where two faces meet: |x| = |y| or
+    # |z| = |y| beside the face below the light, |x| = |z| between the side faces
+    side = np.maximum(ax, az) > ay
+    edge = np.minimum(np.abs(ax - ay), np.abs(az - ay))
+    edge = np.where(side, np.minimum(edge, np.abs(ax - az)), edge)
+    pen = floor & (ref > 0.05) & (ref < 0.95)
+    return ref, pen & (edge < 0.12), pen & (edge > 0.3)
+
+
+@pytest.mark.parametrize("filt", ["vsm", "evsm", "msm"])
+def test_moment_filters_read_across_a_point_lights_cube_faces(
+    _session_renderer, cube_light_reference, filt
+):
+    """A point light's moments are a cube map read with seamless filtering, in
+    distance from the light (moments.py): read per tile of the atlas, a coarse
+    region near a face's edge saw only its own face, and the pole's penumbra
+    changed width along the edges, in blocks. Mean |V - V_ref| in the penumbra
+    within 0.12 m of an edge / farther than 0.3 m, measured: 0.097-0.107 / 0.090
+    in the atlas; 0.073 / 0.088-0.092 now (pcss: 0.053 / 0.054)."""
+    ref, near, far = cube_light_reference
+    assert near.sum() > 300 and far.sum() > 1000
+    vis = _session_renderer.render_aovs(_cube_light_scene(filt), ["visibility"])["visibility1"]
+    err = np.abs(vis - ref)
+    assert err[near].mean() < 0.085, (err[near].mean(), err[far].mean())
+    assert err[near].mean() < 0.95 * err[far].mean(), (err[near].mean(), err[far].mean())
+
+
 # --- the metrics themselves -------------------------------------------------------------
 
 

@@ -7,6 +7,11 @@
 // Reads: u_depth (the shadow buffer, raw depth), u_tiles (atlas tiles across and
 // down), u_ratio (depth texels per moment texel), u_range (near, far, perspective),
 // u_moment_range (the casters' linear depths, mapped to z in [0, 1]).
+// A point light's six tiles (u_tiles 3 x 2) keep the distance from the light
+// instead of the depth along their face's axis (lin * sqrt(1 + s^2 + t^2), st in
+// [-1, 1] across the face): the moments are read across the faces' edges
+// (moments.glsl), and a texel's depth along one face's axis is not P's along
+// another's.
 uniform sampler2D u_depth;
 uniform vec2 u_tiles;
 uniform float u_ratio;
@@ -14,11 +19,12 @@ uniform vec3 u_range;
 uniform vec2 u_moment_range;   // the casters' linear depths: [0, 1] of the moments
 out vec4 out_moments;
 
-float normalized_depth(float d) {
+float normalized_depth(float d, float sec) {
     float near = u_range.x, far = u_range.y;
     float lin = u_range.z > 0.5
         ? 2.0 * near * far / (far + near - (d * 2.0 - 1.0) * (far - near))
         : near + d * (far - near);
+    lin *= sec;
     return clamp((lin - u_moment_range.x) / (u_moment_range.y - u_moment_range.x), 0.0, 1.0);
 }
 
@@ -48,8 +54,11 @@ void main() {
     for (int y = 0; y < n; ++y) {
         for (int x = 0; x < n; ++x) {
             ivec2 d = ivec2((vec2(local) + (vec2(x, y) + 0.5) / float(n)) * u_ratio);
-            d = clamp(d, ivec2(0), tile_size - 1) + tile * tile_size;
-            sum += moments_of(normalized_depth(texelFetch(u_depth, d, 0).r));
+            d = clamp(d, ivec2(0), tile_size - 1);
+            vec2 st = (vec2(d) + 0.5) / vec2(tile_size) * 2.0 - 1.0;
+            float sec = u_tiles.x > 1.5 ? sqrt(1.0 + dot(st, st)) : 1.0;
+            d += tile * tile_size;
+            sum += moments_of(normalized_depth(texelFetch(u_depth, d, 0).r, sec));
         }
     }
     out_moments = sum / float(n * n);

@@ -123,20 +123,54 @@ float region_blockers(vec4 m, int kind, float z, out float zb) {
 // went 0.084 / 0.282 -> 0.069 / 0.198 (half of it: 0.074 / 0.174, twice: worse;
 // vsm and evsm only lost by it). A receiver beyond the casters' depths reads 1
 // wherever it lies: no spread.
-float receiver_spread(int k, ShadowCoord sc, float zr, float lod, float texel, float sigma) {
+float receiver_spread(int k, ShadowCoord sc, float zr, float sec, float lod, float texel,
+                      float sigma) {
     vec2 mr = u_shadow_moment_range[k];
-    float dz = linear_depth_slope(k, zr) / (mr.y - mr.x);   // d(moment depth) / d(buffer depth)
+    // d(moment depth) / d(buffer depth)
+    float dz = sec * linear_depth_slope(k, zr) / (mr.y - mr.x);
     float kernel = texel * texel * (0.25 * exp2(2.0 * lod) + sigma * sigma);
-    return zr < mr.y ? abs(dz) * sqrt(dot(sc.grad, sc.grad) * kernel) : 0.0;
+    return zr * sec < mr.y ? abs(dz) * sqrt(dot(sc.grad, sc.grad) * kernel) : 0.0;
 }
 
-float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_bounds,
-                     int k, int kind, ShadowCoord sc) {
+// The direction of atlas uv in a point light's face `tile` (cube_ndc's st
+// inverted, st = 2 (uv - tile.xy) / tile.zw - 1): st beyond [-1, 1] is a direction
+// in a neighbouring face
+vec3 cube_dir(vec4 tile, vec2 uv) {
+    vec2 st = 2.0 * (uv - tile.xy) / tile.zw - 1.0;
+    int face = int(tile.x * 3.0 + 0.5) + 3 * int(tile.y * 2.0 + 0.5);
+    return face == 0 ? vec3(1.0, -st.y, -st.x)
+         : face == 1 ? vec3(-1.0, -st.y, st.x)
+         : face == 2 ? vec3(st.x, 1.0, st.y)
+         : face == 3 ? vec3(st.x, -1.0, -st.y)
+         : face == 4 ? vec3(st.x, -st.y, 1.0)
+         : vec3(-st.x, -st.y, -1.0);
+}
+
+// The moments at atlas uv, mip level lod: a one-view slot's from its atlas, kept
+// inside P's tile; a point light's (cube == 1) from its cube map, whose seamless
+// filtering reads across a face's edge
+vec4 moment_read(sampler2D mom, samplerCube mcube, int cube, vec2 uv, vec4 tile,
+                 vec2 texel, float lod) {
+    if (cube == 1) return textureLod(mcube, cube_dir(tile, uv), lod);
+    return textureLod(mom, clamp_tile(uv, tile, texel * exp2(lod)), lod);
+}
+
+float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DShadow cmp,
+                     int has_bounds, int k, int kind, int cube, ShadowCoord sc) {
     vec4 mp = u_shadow_moment[k];
-    vec2 texel = 1.0 / vec2(textureSize(mom, 0));
+    // a moment texel in atlas uv (a cube face's texels over the atlas's 3 x 2 tiles)
+    vec2 texel = cube == 1 ? 1.0 / (vec2(textureSize(mcube, 0)) * vec2(3.0, 2.0))
+                           : 1.0 / vec2(textureSize(mom, 0));
     float size = u_shadow_size[k].y;
     float zr = linear_depth(k, sc.z);
-    float z = moment_depth(k, zr) - 2e-4;   // a little bias: moments are smooth
+    // a point light's moments hold the distance from the light (moments.frag):
+    // P's, and a blocker's depth along P's face axis from its distance (sec)
+    float sec = 1.0;
+    if (cube == 1) {
+        vec2 st = 2.0 * (sc.uv - sc.tile.xy) / sc.tile.zw - 1.0;
+        sec = sqrt(1.0 + dot(st, st));
+    }
+    float z = moment_depth(k, zr * sec) - 2e-4;   // a little bias: moments are smooth
     float top = mp.z;
     // the footprint of the light on the near plane (uv of the atlas): the widest
     // region a blocker can be in
@@ -173,12 +207,12 @@ float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_
     vec2 mr = u_shadow_moment_range[k];
     for (int pass = 0; pass < searches; ++pass) {
         float lj = max(ls - SEARCH_STEP * float(SEARCH_LEVELS - 1 - pass), 0.0);
-        vec4 mj = textureLod(mom, clamp_tile(sc.uv, sc.tile, texel * exp2(lj)), lj);
+        vec4 mj = moment_read(mom, mcube, cube, sc.uv, sc.tile, texel, lj);
         float zbj;
         float lj_lit = region_blockers(mj, kind, z, zbj);
         // blockers at zbj reach P only from within the light's cone at that
         // depth: a region much wider than the cone sees blockers that are not P's
-        float zl = mr.x + zbj * (mr.y - mr.x);
+        float zl = (mr.x + zbj * (mr.y - mr.x)) / sec;
         bool fits = exp2(lj) <= max(2.0 * light_cone(k, zr, zl, sc.tile) / texel.x, 2.0);
         if (fits && lj_lit < 0.98 && !found) {
             found = true;
@@ -188,7 +222,7 @@ float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_
     // the penumbra's width picks the visibility's level
     float lod = 0.0;
     if (found) {
-        float w = light_cone(k, zr, mr.x + zb * (mr.y - mr.x), sc.tile);
+        float w = light_cone(k, zr, (mr.x + zb * (mr.y - mr.x)) / sec, sc.tile);
         lod = clamp(log2(max(w / texel.x, 1.0)), 0.0, top);
     }
     //   The visibility's read. A mip level's texels are a grid: one read at
@@ -206,9 +240,9 @@ float shadow_moments(sampler2D mom, sampler2D bnd, sampler2DShadow cmp, int has_
     for (int i = 0; i < visibility; ++i) {
         vec2 o = (i & 1) == 0 ? vec2(d, 0.0) : vec2(0.0, d);
         o = i < 2 ? o : -o;
-        m += textureLod(mom, clamp_tile(sc.uv + o, sc.tile, texel * exp2(lv)), lv);
+        m += moment_read(mom, mcube, cube, sc.uv + o, sc.tile, texel, lv);
     }
     m /= float(max(visibility, 1));
-    if (kind == FILTER_MSM) z -= receiver_spread(k, sc, zr, lod, texel.x, mp.y);
+    if (kind == FILTER_MSM) z -= receiver_spread(k, sc, zr, sec, lod, texel.x, mp.y);
     return v >= 0.0 ? v : moments_visibility(m, kind, z, mp.x);
 }

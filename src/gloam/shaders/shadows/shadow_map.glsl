@@ -94,12 +94,20 @@ uniform vec4 u_shadow_size[SHADOW_SLOTS];
 uniform vec4 u_shadow_light[SHADOW_SLOTS];
 uniform mat4 u_shadow_matrix[SHADOW_MAX_VIEWS];
 uniform vec4 u_shadow_moment[SHADOW_SLOTS];
+// a point light's moments (a cube map: moments.py); a slot without one names this,
+// which no read reaches (the filter and the cube flag are literals per slot)
+uniform samplerCube u_shadow_mcube_none;
 uniform sampler2DShadow u_shadow_cmp_0;
 uniform sampler2D u_shadow_raw_0;
-#if SHADOW_FILTER_0 >= FILTER_VSM
+#if SHADOW_FILTER_0 >= FILTER_VSM && SHADOW_CUBE_0
+uniform samplerCube u_shadow_mcube_0;
+#define u_shadow_moments_0 u_shadow_raw_0
+#elif SHADOW_FILTER_0 >= FILTER_VSM
 uniform sampler2D u_shadow_moments_0;
+#define u_shadow_mcube_0 u_shadow_mcube_none
 #else
 #define u_shadow_moments_0 u_shadow_raw_0
+#define u_shadow_mcube_0 u_shadow_mcube_none
 #endif
 #if SHADOW_BOUNDS_0
 uniform sampler2D u_shadow_bounds_0;
@@ -111,10 +119,15 @@ uniform sampler2D u_shadow_bounds_0;
 #if SHADOW_SLOTS > 1
 uniform sampler2DShadow u_shadow_cmp_1;
 uniform sampler2D u_shadow_raw_1;
-#if SHADOW_FILTER_1 >= FILTER_VSM
+#if SHADOW_FILTER_1 >= FILTER_VSM && SHADOW_CUBE_1
+uniform samplerCube u_shadow_mcube_1;
+#define u_shadow_moments_1 u_shadow_raw_1
+#elif SHADOW_FILTER_1 >= FILTER_VSM
 uniform sampler2D u_shadow_moments_1;
+#define u_shadow_mcube_1 u_shadow_mcube_none
 #else
 #define u_shadow_moments_1 u_shadow_raw_1
+#define u_shadow_mcube_1 u_shadow_mcube_none
 #endif
 #if SHADOW_BOUNDS_1
 uniform sampler2D u_shadow_bounds_1;
@@ -126,10 +139,15 @@ uniform sampler2D u_shadow_bounds_1;
 #if SHADOW_SLOTS > 2
 uniform sampler2DShadow u_shadow_cmp_2;
 uniform sampler2D u_shadow_raw_2;
-#if SHADOW_FILTER_2 >= FILTER_VSM
+#if SHADOW_FILTER_2 >= FILTER_VSM && SHADOW_CUBE_2
+uniform samplerCube u_shadow_mcube_2;
+#define u_shadow_moments_2 u_shadow_raw_2
+#elif SHADOW_FILTER_2 >= FILTER_VSM
 uniform sampler2D u_shadow_moments_2;
+#define u_shadow_mcube_2 u_shadow_mcube_none
 #else
 #define u_shadow_moments_2 u_shadow_raw_2
+#define u_shadow_mcube_2 u_shadow_mcube_none
 #endif
 #if SHADOW_BOUNDS_2
 uniform sampler2D u_shadow_bounds_2;
@@ -141,10 +159,15 @@ uniform sampler2D u_shadow_bounds_2;
 #if SHADOW_SLOTS > 3
 uniform sampler2DShadow u_shadow_cmp_3;
 uniform sampler2D u_shadow_raw_3;
-#if SHADOW_FILTER_3 >= FILTER_VSM
+#if SHADOW_FILTER_3 >= FILTER_VSM && SHADOW_CUBE_3
+uniform samplerCube u_shadow_mcube_3;
+#define u_shadow_moments_3 u_shadow_raw_3
+#elif SHADOW_FILTER_3 >= FILTER_VSM
 uniform sampler2D u_shadow_moments_3;
+#define u_shadow_mcube_3 u_shadow_mcube_none
 #else
 #define u_shadow_moments_3 u_shadow_raw_3
+#define u_shadow_mcube_3 u_shadow_mcube_none
 #endif
 #if SHADOW_BOUNDS_3
 uniform sampler2D u_shadow_bounds_3;
@@ -586,8 +609,9 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
 
 #include "shadows/moments.glsl"
 
-float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, sampler2D bnd,
-                    int has_bounds, int k, int kind, int cube, int i, vec3 P, vec3 N) {
+float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, samplerCube mcube,
+                    sampler2D bnd, int has_bounds, int k, int kind, int cube, int i, vec3 P,
+                    vec3 N) {
     // Where light i cannot reach P, no lookup: behind the surface's plane (the
     // geometric normal: the light is behind the surface, visibility 0) or outside
     // its spot cone (it adds nothing, visibility 1). The lookup is the body of a
@@ -614,7 +638,7 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, sampler2D
             : kind == FILTER_PCF ? shadow_pcf(cmp, sc, u_shadow_size[k].x, taps,
                                               tap_jitter(g_filter_world), true)
             : kind == FILTER_PCSS ? shadow_pcss(cmp, raw, bnd, has_bounds, k, sc, taps)
-            : shadow_moments(mom, bnd, cmp, has_bounds, k, kind, sc);
+            : shadow_moments(mom, mcube, bnd, cmp, has_bounds, k, kind, cube, sc);
     if (run == 1) v = sc.depth >= 1.0 ? 1.0 : f;   // beyond the light's far plane: unshadowed
     return v;
 }
@@ -623,15 +647,16 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, sampler2D
 // filters (SHADOW_SOFT_k = soft >= 0), nothing in the filter's pre-pass for one it
 // does not, else the lookup. soft, like kind, is a literal constant per slot, so
 // the branches fold at compile time.
-float shadow_slot(sampler2DShadow cmp, sampler2D raw, sampler2D mom, sampler2D bnd,
-                  int has_bounds, int k, int kind, int cube, int soft, int i, vec3 P, vec3 N) {
+float shadow_slot(sampler2DShadow cmp, sampler2D raw, sampler2D mom, samplerCube mcube,
+                  sampler2D bnd, int has_bounds, int k, int kind, int cube, int soft, int i,
+                  vec3 P, vec3 N) {
 #ifdef READ_SOFT_VIS
     if (soft >= 0) return texelFetch(u_soft_vis, ivec2(gl_FragCoord.xy), 0)[soft];
 #endif
 #ifdef SOFT_VIS_OUTPUT
     if (soft < 0) return 1.0;
 #endif
-    return shadow_lookup(cmp, raw, mom, bnd, has_bounds, k, kind, cube, i, P, N);
+    return shadow_lookup(cmp, raw, mom, mcube, bnd, has_bounds, k, kind, cube, i, P, N);
 }
 
 // Every slot's visibility, handed to slot_result(i, v, pixel, stochastic) (shadows.glsl)
@@ -644,7 +669,7 @@ void slot_result(int i, float v, float pixel, bool stochastic);
 
 // slot k's lookup handed to slot_result: one literal slot (## pastes k into the
 // slot's sampler and define names)
-#define SHADOW_MAP_SLOT(k) g_filter_world = 0.0; slot_result(SHADOW_LIGHT_##k, shadow_slot(u_shadow_cmp_##k, u_shadow_raw_##k, u_shadow_moments_##k, u_shadow_bounds_##k, SHADOW_BOUNDS_##k, k, SHADOW_FILTER_##k, SHADOW_CUBE_##k, SHADOW_SOFT_##k, SHADOW_LIGHT_##k, P, N), pixel, STOCHASTIC(SHADOW_FILTER_##k));
+#define SHADOW_MAP_SLOT(k) g_filter_world = 0.0; slot_result(SHADOW_LIGHT_##k, shadow_slot(u_shadow_cmp_##k, u_shadow_raw_##k, u_shadow_moments_##k, u_shadow_mcube_##k, u_shadow_bounds_##k, SHADOW_BOUNDS_##k, k, SHADOW_FILTER_##k, SHADOW_CUBE_##k, SHADOW_SOFT_##k, SHADOW_LIGHT_##k, P, N), pixel, STOCHASTIC(SHADOW_FILTER_##k));
 
 void shadow_map_slots(vec3 P, vec3 N, float pixel) {
     g_pixel_world = pixel;

@@ -545,7 +545,9 @@ class ShadowMaps:
             if m.bounds is not None:
                 u[f"u_shadow_bounds_{k}"] = units.bind(m.bounds.texture, f"shadow_bounds_{k}")
             mm = m.moments
-            if mm is not None:
+            if mm is not None and mm.cube is not None:
+                u[f"u_shadow_mcube_{k}"] = units.bind(mm.cube, f"shadow_moments_{k}")
+            elif mm is not None:
                 u[f"u_shadow_moments_{k}"] = units.bind(mm.texture, f"shadow_moments_{k}")
             # w: the prefilter's reach in buffer texels (the Gaussian's 2.5 sigma and
             # a bilinear read of moment texels), the margin of the bounds test

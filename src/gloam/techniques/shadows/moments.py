@@ -8,6 +8,11 @@ that the mip levels of the tiles never mix), a separable Gaussian blur of
 ``shadow.blur`` texels kept inside each tile (``shadows/moments_blur.frag``),
 then mipmaps. A frame only reads it (``shadows/moments.glsl``): a camera-only
 animation pays nothing for it.
+A point light's six tiles are then copied into the faces of a cube map (on the
+GPU, through a pixel buffer) whose mipmaps are read with seamless filtering: a
+region read near a face's edge takes in the neighbouring face, as the light's
+directions do. Read in the atlas, each tile's coarse levels saw only their own
+face there, and penumbrae changed width along the faces' edges, in blocks.
 RGBA32F: EVSM's exponents and MSM's fourth moment need the precision.
 """
 
@@ -24,6 +29,7 @@ from ...core.state import PassState
 #: light's six tiles (96 MB)
 MAX_MOMENT_SIZE = 2048
 MAX_POINT_MOMENT_SIZE = 1024
+GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 #: light-bleeding reduction when the scene gives none, for a light without a size
 #: (a fixed blur: no depth bounds). vsm: the smallest amount that kept the
 #: soft-shadow family's umbrae dark before the bounds (worst bleed 0.105 at 0,
@@ -52,10 +58,12 @@ class MomentMap:
     bleeding: float
     sigma: float  # the prefilter's Gaussian, in moment texels
     ms: float = 0.0  # the prefilter's GPU time (with a finish), for the benchmark
+    cube: object = None  # a point light's: the tiles as a mipmapped cube map
 
     def release(self) -> None:
-        for r in (self.fbo, self.scratch_fbo, self.texture, self.scratch):
-            r.release()
+        for r in (self.fbo, self.scratch_fbo, self.texture, self.scratch, self.cube):
+            if r is not None:
+                r.release()
 
 
 def tile_size(size: int, tiles: int = 1) -> int:
@@ -109,9 +117,24 @@ def build(renderer, depth_texture, frustum, shadow) -> MomentMap:
             set_uniform(blur, "u_source", units.bind(src, "moments_source"))
             set_uniform(blur, "u_direction", direction)
             renderer.fullscreen(blur)
-    # 3. mipmaps: the box-filtered levels the soft lookups read
-    tex.build_mipmaps()
-    tex.filter = (ctx.LINEAR_MIPMAP_LINEAR, ctx.LINEAR)
+    # 3. mipmaps: the box-filtered levels the soft lookups read; a point light's
+    # in a cube map, its faces in the atlas's order (+x, -x, +y, -y, +z, -z, the
+    # tiles' st as OpenGL's cube faces take it: shadow_map.glsl's cube_ndc)
+    cube = None
+    if tiles == (3, 2):
+        ctx.enable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)
+        cube = ctx.texture_cube((m, m), 4, dtype="f4")
+        staging = ctx.buffer(reserve=m * m * 16)
+        for face in range(6):
+            fbo.read_into(staging, viewport=((face % 3) * m, (face // 3) * m, m, m),
+                          components=4, dtype="f4")  # fmt: skip
+            cube.write(face, staging)
+        staging.release()
+        cube.build_mipmaps()
+        cube.filter = (ctx.LINEAR_MIPMAP_LINEAR, ctx.LINEAR)
+    else:
+        tex.build_mipmaps()
+        tex.filter = (ctx.LINEAR_MIPMAP_LINEAR, ctx.LINEAR)
     bleeding = shadow.bleeding
     if bleeding is None:
         table = SOFT_BLEEDING if frustum.light_size > 0 else DEFAULT_BLEEDING
@@ -119,4 +142,4 @@ def build(renderer, depth_texture, frustum, shadow) -> MomentMap:
     ctx.finish()
     renderer.stats["moment_prefilters"] += 1
     return MomentMap(tex, scratch, fbo, sfbo, m, float(math.log2(m)), float(bleeding), sigma,
-                     (time.perf_counter() - t0) * 1000)  # fmt: skip
+                     (time.perf_counter() - t0) * 1000, cube)  # fmt: skip
