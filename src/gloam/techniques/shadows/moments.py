@@ -49,10 +49,7 @@ SOFT_BLEEDING = {"vsm": 0.03, "evsm": 0.05, "msm": 0.03}
 
 @dataclass
 class MomentMap:
-    texture: object
-    scratch: object
-    fbo: object
-    scratch_fbo: object
+    texture: object  # a one-view light's moments (None for a point light's: `cube`)
     tile: int  # moment texels per tile side
     top: float  # the coarsest mip level
     bleeding: float
@@ -61,7 +58,7 @@ class MomentMap:
     cube: object = None  # a point light's: the tiles as a mipmapped cube map
 
     def release(self) -> None:
-        for r in (self.fbo, self.scratch_fbo, self.texture, self.scratch, self.cube):
+        for r in (self.texture, self.cube):
             if r is not None:
                 r.release()
 
@@ -78,6 +75,7 @@ def build(renderer, depth_texture, frustum, shadow) -> MomentMap:
 
     ctx = renderer.ctx
     t0 = time.perf_counter()
+    previous = ctx.fbo  # bound again before this pass's framebuffers go
     size = shadow.size
     tiles = (3, 2) if len(frustum.views) == 6 else (1, 1)
     m = tile_size(size, tiles[0] * tiles[1])
@@ -135,11 +133,16 @@ def build(renderer, depth_texture, frustum, shadow) -> MomentMap:
     else:
         tex.build_mipmaps()
         tex.filter = (ctx.LINEAR_MIPMAP_LINEAR, ctx.LINEAR)
+    # the blur's scratch and the framebuffers are done with (and a point light's
+    # atlas, now in the cube)
+    previous.use()
+    for r in (fbo, sfbo, scratch, *((tex,) if cube is not None else ())):
+        r.release()
     bleeding = shadow.bleeding
     if bleeding is None:
         table = SOFT_BLEEDING if frustum.light_size > 0 else DEFAULT_BLEEDING
         bleeding = table[shadow.filter]
     ctx.finish()
     renderer.stats["moment_prefilters"] += 1
-    return MomentMap(tex, scratch, fbo, sfbo, m, float(math.log2(m)), float(bleeding), sigma,
-                     (time.perf_counter() - t0) * 1000, cube)  # fmt: skip
+    return MomentMap(None if cube is not None else tex, m, float(math.log2(m)),
+                     float(bleeding), sigma, (time.perf_counter() - t0) * 1000, cube)  # fmt: skip
