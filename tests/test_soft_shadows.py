@@ -35,8 +35,8 @@ def test_pcss_finds_its_blockers(family_results):
     """The defect this replaced: blocker searches that miss (no shadow where the
     reference has an umbra, stippled rims), and a tilted floor shadowing itself
     under the kernel (a third too dark), penumbrae widened by the blurs after the
-    taps. Measured here, worst of six scenes: bleed 0.00, pen_mae 0.039, area
-    0.95-1.08, grain 0.030 (a sun over a pole: a one-pixel penumbra). The issue's
+    taps. Measured here, worst of six scenes: bleed 0.00, pen_mae 0.040, area
+    0.95-1.08, grain 0.029 (a sun over a pole: a one-pixel penumbra). The issue's
     targets: pen_mae 0.06, area 0.75-1.33 (asserted), grain 0.02, bleed 0.01."""
     rows = family_results["pcss"]
     assert max(m["bleed"] for m in rows) <= 0.01
@@ -46,9 +46,8 @@ def test_pcss_finds_its_blockers(family_results):
 
 
 def test_msm_is_right_and_smooth(family_results):
-    """Worst of six scenes, measured: pen_mae 0.043, area 0.91-1.05, grain 0.024
-    (0.013-0.021 where penumbrae span several pixels: mostly the 256-ray
-    reference's own noise), bleed 0. The issue's targets: pen_mae 0.10, area
+    """Worst of six scenes, measured: pen_mae 0.043, area 0.92-1.03, grain 0.023
+    (0.012-0.021 where penumbrae span several pixels), bleed 0. The issue's targets: pen_mae 0.10, area
     0.6-1.6, bleed 0.02 (asserted), grain 0.02. With the visibility read once at
     its mip level (a block not centred on P) grain was 0.048 and pen_mae 0.050."""
     rows = family_results["msm"]
@@ -63,7 +62,7 @@ def test_msm_is_right_and_smooth(family_results):
 
 def test_every_moment_filter_meets_the_targets(family_results):
     """vsm, evsm and msm within the issue's targets for the moment filters.
-    Measured, worst of six scenes: pen_mae 0.043 / 0.044 / 0.043, area 0.89-1.07,
+    Measured, worst of six scenes: pen_mae 0.044 / 0.044 / 0.043, area 0.91-1.03,
     bleed 0. evsm's blocker estimate was its negative warp's mean taken as a
     depth, a soft minimum biased towards the light by log(blocker share) / c-:
     penumbrae half as wide (pen_mae 0.119, area 0.49-0.94 here)."""
