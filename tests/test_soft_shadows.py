@@ -47,8 +47,9 @@ def test_pcss_finds_its_blockers(family_results):
 
 def test_msm_is_right_and_smooth(family_results):
     """Worst of six scenes, measured: pen_mae 0.043, area 0.92-1.03, grain 0.023
-    (0.012-0.021 where penumbrae span several pixels), bleed 0. The issue's targets: pen_mae 0.10, area
-    0.6-1.6, bleed 0.02 (asserted), grain 0.02. With the visibility read once at
+    (0.012-0.021 where penumbrae span several pixels), bleed 0. The issue's
+    targets: pen_mae 0.10, area 0.6-1.6, bleed 0.02 (asserted), grain 0.02. With
+    the visibility read once at
     its mip level (a block not centred on P) grain was 0.048 and pen_mae 0.050."""
     rows = family_results["msm"]
     assert max(m["pen_mae"] for m in rows) <= 0.10
