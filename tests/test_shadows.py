@@ -324,6 +324,45 @@ def test_point_and_spot_views_fit_the_casters_and_their_penumbra():
     assert len(light_frustum(light, 2048, [box], []).views) == 6
 
 
+def test_caster_cone_holds_casters_close_to_a_big_light():
+    """Casters spread below a big light, one of them close to it: the penumbra's
+    margin (atan(radius / nearest)) can take the cone past 90 degrees. Its
+    tangent then turned negative and the cone shrank to the 0.25-degree floor:
+    one view that held no caster, and no shadow anywhere (a point light 2.7 m
+    over four casters, radius 0.42: mean visibility 0.997 against 0.958 for the
+    same light without a size). Now the cone holds every corner with the margin,
+    or there is none (the cube)."""
+    import math
+
+    from gloam.techniques.shadows.maps import _corners, caster_cone
+
+    rng = np.random.default_rng(11)
+    wide = 0
+    for _ in range(60):
+        pos = np.array([0.0, rng.uniform(1.0, 3.0), 0.0])
+        boxes = []
+        for _j in range(int(rng.integers(1, 4))):
+            lo = np.array([rng.uniform(-2.5, 2.5), rng.uniform(0.0, pos[1] - 0.3),
+                           rng.uniform(-2.5, 2.5)])  # fmt: skip
+            boxes.append((lo, lo + rng.uniform(0.1, 0.6, 3)))
+        radius = float(rng.uniform(0.1, 0.8))
+        light = gloam.PointLight(position=tuple(pos), radius=radius)
+        cone = caster_cone(light, boxes, 2048)
+        if cone is None:
+            wide += 1
+            continue
+        axis, half = cone
+        nearest = min(
+            float(np.linalg.norm(np.maximum(np.maximum(lo - pos, 0), pos - hi)))
+            for lo, hi in boxes
+        )
+        for lo, hi in boxes:
+            d = _corners(lo, hi) - pos
+            ang = np.arccos(np.clip(d @ axis / np.linalg.norm(d, axis=1), -1, 1))
+            assert ang.max() + math.atan(radius / nearest) <= half + 1e-9
+    assert 5 <= wide <= 55  # both cases met
+
+
 @pytest.mark.parametrize("light", [POINT, SPOT], ids=["point", "spot"])
 def test_fitted_perspective_view_matches_ray_traced(renderer, light):
     """With the view fitted to the casters, the hard shadow still matches the

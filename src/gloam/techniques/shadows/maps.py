@@ -222,10 +222,12 @@ def caster_cone(light, casters, size: int) -> tuple[np.ndarray, float] | None:
         if t_half >= half:
             break
         axis, half = trial, t_half
+    # widened by the penumbra (an angle: a big light close to a caster can add
+    # tens of degrees) before the test, whose tangent would turn negative at 90
+    half += math.atan(radius / to_box)
     if half >= math.radians(80.0):
         return None
-    margin = math.atan(radius / to_box)
-    half = math.atan(math.tan(half + margin) * (1.0 + 32.0 / size))
+    half = math.atan(math.tan(half) * (1.0 + 32.0 / size))
     return axis, max(half, math.radians(0.25))  # a caster of no size: still a view
 
 
