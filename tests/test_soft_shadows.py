@@ -195,6 +195,37 @@ def test_moment_filters_read_across_a_point_lights_cube_faces(
     assert err[near].mean() < 0.95 * err[far].mean(), (err[near].mean(), err[far].mean())
 
 
+def test_msm_sizes_penumbrae_from_its_four_moments(_session_renderer):
+    """Two scenes of benchmarks/soft_random.py (a spot light low beside a pole and
+    a torus; a low spot and three casters), where a search region holds blockers
+    at several depths beside the receiver: msm's blocker depth from its four
+    moments (msm_blockers), not two moments' two-depth estimate. Mean |V - V_ref|
+    where either is in penumbra, measured: scenes 3 / 17 0.128 / 0.134; from two
+    moments 0.162 / 0.172."""
+    import importlib.util
+    from pathlib import Path
+
+    from gloam.techniques.shadows.raytraced import visibility_from_renderer
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "soft_random.py"
+    spec = importlib.util.spec_from_file_location("soft_random", path)
+    soft_random = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(soft_random)
+    rng = np.random.default_rng(1)
+    scenes = [soft_random.random_scene(rng, k) for k in range(18)]
+    errors = []
+    for k in (3, 17):
+        s = scenes[k]
+        ref = visibility_from_renderer(_session_renderer, s, 1, 64, seed=3)
+        judged = soft_random.judged(_session_renderer, s)
+        t = s.model_copy(deep=True)
+        t.lights[1].shadow = t.lights[1].shadow.model_copy(update={"filter": "msm"})
+        vis = _session_renderer.render_aovs(t, ["visibility"])["visibility1"]
+        pen = judged & (((ref > 0.02) & (ref < 0.98)) | ((vis > 0.02) & (vis < 0.98)))
+        errors.append(float(np.abs(vis - ref)[pen].mean()))
+    assert np.mean(errors) < 0.148, errors
+
+
 # --- the metrics themselves -------------------------------------------------------------
 
 

@@ -10,7 +10,8 @@
 // With a light size (u_shadow_size.y > 0), soft shadows with contact hardening at a
 // constant number of fetches (five, then four): the moments over the light's
 // footprint (mip levels of the search region, as PCSS's) give the blockers' mean depth (z_b = (E z - p z) /
-// (1 - p), p the lit share: variance soft shadow maps, Yang et al. 2010); the
+// (1 - p), p the lit share: variance soft shadow maps, Yang et al. 2010; msm's
+// from its four moments, as moment soft shadow maps, Peters et al. 2016); the
 // penumbra width from similar triangles picks the level the visibility is read at.
 // Without one, the Gaussian prefilter (shadow.blur) is the penumbra.
 // Where the depth bounds (bounds_decide, shadow_map.glsl) show that no texel within
@@ -43,9 +44,10 @@ float reduce_bleeding(float p, float amount) {
 const int SEARCH_LEVELS = 5;
 const float SEARCH_STEP = 1.5;
 
-// MSM: the shadow intensity (1 - visibility) of depth z from moments b (Hamburger,
-// Peters and Klein 2015, Algorithm 2)
-float msm_intensity(vec4 b, float z) {
+// MSM: Hamburger's three-point reconstruction of moments b through depth z
+// (Peters and Klein 2015, Algorithm 2): its other two points z2 <= z3, and b
+// kept regular (the Hankel matrix of a single depth is singular)
+vec4 msm_roots(vec4 b, float z, out float z2, out float z3) {
     b = mix(b, vec4(0.5, 1.0 / 3.0, 0.25, 0.2), 2e-4);   // keep the Hankel matrix regular
     // B c = (1, z, z^2), B = [[1, b1, b2], [b1, b2, b3], [b2, b3, b4]], solved
     // through B's LDL^T factorization (better conditioned than an inverse)
@@ -64,11 +66,42 @@ float msm_intensity(vec4 b, float z) {
     float p = c.y / c.z;
     float q = c.x / c.z;
     float r = sqrt(max(p * p * 0.25 - q, 0.0));
-    float z2 = -p * 0.5 - r;
-    float z3 = -p * 0.5 + r;
+    z2 = -p * 0.5 - r;
+    z3 = -p * 0.5 + r;
+    return b;
+}
+
+// MSM: the shadow intensity (1 - visibility) of depth z from moments b
+float msm_intensity(vec4 b, float z) {
+    float z2, z3;
+    b = msm_roots(b, z, z2, z3);
     if (z <= z2) return 0.0;
     if (z <= z3) return (z * z3 - b.x * (z + z3) + b.y) / ((z3 - z2) * (z - z2));
     return 1.0 - (z2 * z3 - b.x * (z2 + z3) + b.y) / ((z - z2) * (z - z3));
+}
+
+// MSM: the blockers of a region from its four moments: the reconstruction's
+// points in front of z, weighted as the first three moments say (w_i = (b2 -
+// b1 (x_j + x_k) + x_j x_k) / ((x_i - x_j)(x_i - x_k)) over the points z, z2,
+// z3), as a lit share and their mean depth. Where the region holds blockers at
+// several depths and a receiver (curved casters, shadows overlapping), this is
+// nearer the truth than two moments' two-depth estimate (region_blockers): on
+// the random family (benchmarks/soft_random.py) msm's median / mean penumbra
+// error went 0.066 / 0.079 -> 0.058 / 0.072 (scenes 3 and 17: 0.162 -> 0.128,
+// 0.172 -> 0.134); the soft family is unchanged, the cube family 0.044 ->
+// 0.047 median. As moment soft shadow mapping does (Peters et al. 2016).
+float msm_blockers(vec4 b, float z, out float zb) {
+    zb = z;
+    if (z <= b.x) return 1.0;   // nothing in front on average: no blocker to size by
+    float z2, z3;
+    b = msm_roots(b, z, z2, z3);
+    float w2 = z2 < z ? (b.y - b.x * (z + z3) + z * z3) / ((z2 - z) * (z2 - z3)) : 0.0;
+    float w3 = z3 < z ? (b.y - b.x * (z + z2) + z * z2) / ((z3 - z) * (z3 - z2)) : 0.0;
+    w2 = clamp(w2, 0.0, 1.0);
+    w3 = clamp(w3, 0.0, 1.0);
+    float wb = w2 + w3;
+    if (wb > 1e-6) zb = clamp((w2 * z2 + w3 * z3) / wb, 0.0, z);
+    return 1.0 - min(wb, 1.0);
 }
 
 float moments_visibility(vec4 m, int kind, float z, float bleeding) {
@@ -92,8 +125,10 @@ float moments_visibility(vec4 m, int kind, float z, float bleeding) {
 // depth (exact for two depths, blockers and P's: Yang et al. 2010's estimate):
 // Chebyshev's bound is the lit share p, and E x = p t + (1 - p) x_b gives x_b.
 // EVSM keeps no plain moments; its negative warp n = -exp(-c w) stands in (the
-// positive's blockers vanish beside a receiver's e^c), unwarped after.
+// positive's blockers vanish beside a receiver's e^c), unwarped after. MSM reads
+// its four (msm_blockers).
 float region_blockers(vec4 m, int kind, float z, out float zb) {
+    if (kind == FILTER_MSM) return msm_blockers(m, z, zb);
     vec2 ms = m.xy;
     float t = z;
     float min_var = 1e-7;
