@@ -10,6 +10,9 @@ from .devices import is_software
 from .errors import GLUnavailableError
 
 REQUIRED_GL = 330
+#: enabled in every context gloam opens: its cube maps (environment maps, point
+#: lights' moment maps) filter across their faces' edges
+GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 INSTALL_HINT = (
     "install the EGL and Mesa drivers "
     "(Debian/Ubuntu: apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1)"
@@ -111,6 +114,7 @@ def open_context(backend: str | None = None, device: int | None = None,
         raise GLUnavailableError(
             f"device {index}: no OpenGL 3.3 core context ({reason}); {dv.names(selection.devices)}"
         )
+    ctx.enable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)
     renderer = str(ctx.info.get("GL_RENDERER", "?"))
     if require_gpu and dv.is_software(renderer):
         ctx.release()

@@ -28,6 +28,17 @@ float moment_depth(int k, float lin) {
     return clamp((lin - r.x) / (r.y - r.x), 0.0, 1.0);
 }
 
+// moment_depth's inverse: the linear depth of moment depth z
+float moment_linear(int k, float z) {
+    vec2 r = u_shadow_moment_range[k];
+    return r.x + z * (r.y - r.x);
+}
+
+// P's place st in [-1, 1]^2 across a point light's face `tile` (atlas uv)
+vec2 face_st(vec4 tile, vec2 uv) {
+    return 2.0 * (uv - tile.xy) / tile.zw - 1.0;
+}
+
 float chebyshev(vec2 m, float t, float min_var) {
     if (t <= m.x) return 1.0;
     float var = max(m.y - m.x * m.x, min_var);
@@ -171,7 +182,7 @@ float receiver_spread(int k, ShadowCoord sc, float zr, float sec, float lod, flo
 // inverted, st = 2 (uv - tile.xy) / tile.zw - 1): st beyond [-1, 1] is a direction
 // in a neighbouring face
 vec3 cube_dir(vec4 tile, vec2 uv) {
-    vec2 st = 2.0 * (uv - tile.xy) / tile.zw - 1.0;
+    vec2 st = face_st(tile, uv);
     int face = int(tile.x * 3.0 + 0.5) + 3 * int(tile.y * 2.0 + 0.5);
     return face == 0 ? vec3(1.0, -st.y, -st.x)
          : face == 1 ? vec3(-1.0, -st.y, st.x)
@@ -202,7 +213,7 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     // P's, and a blocker's depth along P's face axis from its distance (sec)
     float sec = 1.0;
     if (cube == 1) {
-        vec2 st = 2.0 * (sc.uv - sc.tile.xy) / sc.tile.zw - 1.0;
+        vec2 st = face_st(sc.tile, sc.uv);
         sec = sqrt(1.0 + dot(st, st));
     }
     float z = moment_depth(k, zr * sec) - 2e-4;   // a little bias: moments are smooth
@@ -239,7 +250,6 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     float ls = clamp(log2(max(search / texel.x, 1.0)), 0.0, top);
     bool found = false;   // a region that sees blockers within their cone
     float zb = z;
-    vec2 mr = u_shadow_moment_range[k];
     for (int pass = 0; pass < searches; ++pass) {
         float lj = max(ls - SEARCH_STEP * float(SEARCH_LEVELS - 1 - pass), 0.0);
         vec4 mj = moment_read(mom, mcube, cube, sc.uv, sc.tile, texel, lj);
@@ -247,7 +257,7 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
         float lj_lit = region_blockers(mj, kind, z, zbj);
         // blockers at zbj reach P only from within the light's cone at that
         // depth: a region much wider than the cone sees blockers that are not P's
-        float zl = (mr.x + zbj * (mr.y - mr.x)) / sec;
+        float zl = moment_linear(k, zbj) / sec;
         bool fits = exp2(lj) <= max(2.0 * light_cone(k, zr, zl, sc.tile) / texel.x, 2.0);
         if (fits && lj_lit < 0.98 && !found) {
             found = true;
@@ -257,7 +267,7 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     // the penumbra's width picks the visibility's level
     float lod = 0.0;
     if (found) {
-        float w = light_cone(k, zr, (mr.x + zb * (mr.y - mr.x)) / sec, sc.tile);
+        float w = light_cone(k, zr, moment_linear(k, zb) / sec, sc.tile);
         lod = clamp(log2(max(w / texel.x, 1.0)), 0.0, top);
     }
     //   The visibility's read. A mip level's texels are a grid: one read at

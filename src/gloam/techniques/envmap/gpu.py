@@ -22,7 +22,6 @@ from .io import EnvImage, load_env
 from .mapping import FACES
 
 KINDS = {k.name.lower(): int(k) for k in EnvKind}
-GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 #: capture cameras per face (forward, up); the rendered image flipped vertically
 #: is then the OpenGL face (row 0 = t = 0), see gloam.techniques.envmap.mapping
 CAPTURE_VIEWS = {
@@ -130,7 +129,6 @@ class EnvTextures:
         self._dynamic: dict[object, GpuEnv] = {}
         self._dynamic_state: dict[object, dict] = {}
         self._probe_targets: dict[tuple[int, int], list] = {}
-        renderer.ctx.enable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)
 
     def release(self) -> None:
         if self._scene_env is not None:

@@ -29,7 +29,6 @@ from ...core.state import PassState
 #: light's six tiles (96 MB)
 MAX_MOMENT_SIZE = 2048
 MAX_POINT_MOMENT_SIZE = 1024
-GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 #: light-bleeding reduction when the scene gives none, for a light without a size
 #: (a fixed blur: no depth bounds). vsm: the smallest amount that kept the
 #: soft-shadow family's umbrae dark before the bounds (worst bleed 0.105 at 0,
@@ -117,10 +116,10 @@ def build(renderer, depth_texture, frustum, shadow) -> MomentMap:
             renderer.fullscreen(blur)
     # 3. mipmaps: the box-filtered levels the soft lookups read; a point light's
     # in a cube map, its faces in the atlas's order (+x, -x, +y, -y, +z, -z, the
-    # tiles' st as OpenGL's cube faces take it: shadow_map.glsl's cube_ndc)
+    # tiles' st as OpenGL's cube faces take it: shadow_map.glsl's cube_ndc), read
+    # with seamless filtering (enabled with the context: gloam.context)
     cube = None
     if tiles == (3, 2):
-        ctx.enable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)
         cube = ctx.texture_cube((m, m), 4, dtype="f4")
         staging = ctx.buffer(reserve=m * m * 16)
         for face in range(6):
