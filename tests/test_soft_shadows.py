@@ -5,6 +5,8 @@ the moment filters' own behaviour."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -46,8 +48,9 @@ def test_pcss_finds_its_blockers(family_results):
 
 
 def test_msm_is_right_and_smooth(family_results):
-    """Worst of six scenes, measured: pen_mae 0.043, area 0.92-1.03, grain 0.023
-    (0.012-0.021 where penumbrae span several pixels), bleed 0. The issue's
+    """Worst of six scenes, measured: pen_mae 0.037, area 0.94-1.10, grain 0.020
+    (0.010-0.015 where penumbrae span several pixels), bleed 0 (with the
+    visibility's four reads on the axes: 0.043, 0.92-1.03, 0.023). The issue's
     targets: pen_mae 0.10, area 0.6-1.6, bleed 0.02 (asserted), grain 0.02. With
     the visibility read once at
     its mip level (a block not centred on P) grain was 0.048 and pen_mae 0.050."""
@@ -63,7 +66,7 @@ def test_msm_is_right_and_smooth(family_results):
 
 def test_every_moment_filter_meets_the_targets(family_results):
     """vsm, evsm and msm within the issue's targets for the moment filters.
-    Measured, worst of six scenes: pen_mae 0.044 / 0.044 / 0.043, area 0.91-1.03,
+    Measured, worst of six scenes: pen_mae 0.037 / 0.037 / 0.037, area 0.89-1.10,
     bleed 0. evsm's blocker estimate was its negative warp's mean taken as a
     depth, a soft minimum biased towards the light by log(blocker share) / c-:
     penumbrae half as wide (pen_mae 0.119, area 0.49-0.94 here)."""
@@ -90,7 +93,7 @@ def test_moment_filters_find_the_outer_penumbra(_session_renderer, eighth_scene,
     and outside the light's cone for the next (three regions 3 octaves apart): it
     came out lit, the penumbra cut short (pen_mae 0.059 vsm and msm, 0.109 evsm,
     measured). Five regions 1.5 octaves apart: 0.032 (0.020 with the visibility's
-    four reads)."""
+    four reads, 0.013 with its five on a ring)."""
     fam, ref, mask = eighth_scene
     m, _v, _ref, _mask = evaluate(_session_renderer, fam, filt, ref, mask)
     assert m["penumbra_pixels"] >= 40
@@ -224,6 +227,78 @@ def test_msm_sizes_penumbrae_from_its_four_moments(_session_renderer):
         pen = judged & (((ref > 0.02) & (ref < 0.98)) | ((vis > 0.02) & (vis < 0.98)))
         errors.append(float(np.abs(vis - ref)[pen].mean()))
     assert np.mean(errors) < 0.148, errors
+
+
+# --- a straight edge under the sun, against the formula ---------------------------------
+
+PLATE_HEIGHT = 2.0
+SUN_ANGLE = 4.0
+
+
+def _plate_scene(filt: str, turn: float) -> gloam.Scene:
+    """A 2 m square plate 2 m over a floor, turned by `turn` degrees about y, the
+    sun straight above (4 degrees across); the camera looks at the floor under
+    the plate's +x edge, turned with it."""
+    a = math.radians(turn)
+    ex = np.array([math.cos(a), 0.0, -math.sin(a)])  # the edge's outward normal
+    return gloam.scene_from_dict({
+        "render": {"width": 160, "height": 120, "samples": 1},
+        "camera": {"position": (ex * 2.0 + [0, 1.5, 0]).tolist(), "target": ex.tolist(), "fov": 30},
+        "lights": [{"type": "ambient", "intensity": 0.2},
+                   {"type": "directional", "direction": [0, -1, 0], "angle": SUN_ANGLE,
+                    "shadow": {"filter": filt}}],
+        "objects": [{"name": "ground", "mesh": "plane", "size": 10},
+                    {"name": "plate", "mesh": "cube", "size": 1.0, "scale": [2.0, 0.01, 2.0],
+                     "rotation": [0.0, turn, 0.0], "position": [0.0, PLATE_HEIGHT, 0.0]}],
+    }, source="<plate>")  # fmt: skip
+
+
+def _edge_visibility(renderer, turn: float) -> tuple[np.ndarray, np.ndarray]:
+    """(the sun's visible share from the formula, the floor's pixels within 0.4 m of
+    the edge and away from the corners). From a floor point x metres outside the
+    edge, the edge (the plate's underside) is at angle atan(x / h) from the zenith,
+    and the sun a disc of angular radius r: the visible share is the disc's part
+    on the far side of a chord u = angle / r from its centre,
+    (acos(-u) + u sqrt(1 - u^2)) / pi (small angles: a flat disc)."""
+    a = math.radians(turn)
+    pos = np.nan_to_num(renderer.render_aovs(_plate_scene("hard", turn), ["position"])["position"])
+    x = pos @ [math.cos(a), 0.0, -math.sin(a)] - 1.0
+    u = np.clip(np.arctan2(x, PLATE_HEIGHT - 0.005) / math.radians(SUN_ANGLE / 2), -1, 1)
+    v = (np.arccos(-u) + u * np.sqrt(1 - u * u)) / math.pi
+    along = np.abs(pos @ [math.sin(a), 0.0, math.cos(a)])
+    floor = (np.abs(pos[..., 1]) < 1e-3) & (along < 0.7) & (np.abs(x) < 0.4)
+    return v, floor
+
+
+def test_the_edge_formula_is_the_ray_traced_sun(_session_renderer):
+    """The formula the next test measures against, checked by ray tracing (256 rays:
+    0.006 measured, 0.0024 with 1024)."""
+    from gloam.techniques.shadows.raytraced import visibility_from_renderer
+
+    v, floor = _edge_visibility(_session_renderer, 30.0)
+    pen = floor & (v > 0.02) & (v < 0.98)
+    assert pen.sum() > 1000
+    rt = visibility_from_renderer(_session_renderer, _plate_scene("hard", 30.0), 1, 256, seed=1)
+    assert np.abs(rt - v)[pen].mean() < 0.009
+
+
+@pytest.mark.parametrize("filt,bound", [("pcss", 0.015), ("vsm", 0.026), ("msm", 0.026),
+                                        ("evsm", 0.033)])  # fmt: skip
+def test_a_straight_edge_has_the_suns_profile(_session_renderer, filt, bound):
+    """Mean |V - V_formula| in the penumbra of a straight edge, the worse of the
+    edge along the buffer's axes and turned by 30 degrees. Measured: pcss 0.011;
+    vsm and msm 0.022 / 0.017 (the rest is mostly the bleeding cut of 0.03,
+    which darkens the inner penumbra); evsm 0.029 / 0.026. The moment filters'
+    visibility was four reads on the axes at half the penumbra's radius, whose
+    profile is steeper in the middle than the disc's and piecewise linear along
+    the mip grid: 0.032 / 0.020, evsm 0.039 / 0.028."""
+    errors = []
+    for turn in (0.0, 30.0):
+        v, floor = _edge_visibility(_session_renderer, turn)
+        pen = floor & (v > 0.02) & (v < 0.98)
+        vis = _session_renderer.render_aovs(_plate_scene(filt, turn), ["visibility"])["visibility1"]
+        errors.append(float(np.abs(vis - v)[pen].mean()))
+    assert max(errors) < bound, errors
 
 
 # --- the metrics themselves -------------------------------------------------------------

@@ -8,7 +8,7 @@
 // Light bleeding (a lit gap where shadows overlap): visibility below u_shadow_moment.x
 // is cut to 0 and the rest rescaled.
 // With a light size (u_shadow_size.y > 0), soft shadows with contact hardening at a
-// constant number of fetches (five, then four): the moments over the light's
+// constant number of fetches (five, then RING_READS = five): the moments over the light's
 // footprint (mip levels of the search region, as PCSS's) give the blockers' mean depth (z_b = (E z - p z) /
 // (1 - p), p the lit share: variance soft shadow maps, Yang et al. 2010; msm's
 // from its four moments, as moment soft shadow maps, Peters et al. 2016); the
@@ -54,6 +54,10 @@ float reduce_bleeding(float p, float amount) {
 // the octaves between them
 const int SEARCH_LEVELS = 5;
 const float SEARCH_STEP = 1.5;
+
+// the visibility's reads on a ring (shadow_moments), a fifth of a turn apart
+#define RING_READS 5
+const mat2 RING_TURN = mat2(0.30901699, 0.95105652, -0.95105652, 0.30901699);
 
 // MSM: Hamburger's three-point reconstruction of moments b through depth z
 // (Peters and Klein 2015, Algorithm 2): its other two points z2 <= z3, and b
@@ -270,22 +274,29 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
         float w = light_cone(k, zr, moment_linear(k, zb) / sec, sc.tile);
         lod = clamp(log2(max(w / texel.x, 1.0)), 0.0, top);
     }
-    //   The visibility's read. A mip level's texels are a grid: one read at
-    // level L averages a block that is not centred on P, by up to half a texel
-    // of L, so a penumbra's edge moved with P's place in the block (grain along
-    // narrow penumbrae, the shadow's rim offset). Four reads at level L - 1,
-    // +-d along each axis, have the same spread per axis (4^(L-1) / 4 + d^2 / 2
-    // = 4^L / 4) from a grid twice as fine, with their offsets centred on P
-    // (soft-shadow family: msm's worst pen_mae 0.054 -> 0.044, median 0.040 ->
-    // 0.023, worst grain 0.047 -> 0.023). Below level 1, one read at level 0.
-    float lv = max(lod - 1.0, 0.0);
-    float d = sqrt(0.5 * max(exp2(2.0 * lod) - exp2(2.0 * lv), 0.0)) * texel.x;
-    int visibility = (v < 0.0 ? (lod > 0.0 ? 4 : 1) : 0) * RUNTIME_ONE;
+    //   The visibility's read: the moments under a disc of the penumbra's
+    // radius R (texels), as PCF's disc, whose straight-edge profile is the
+    // reference's. One read at a level is a box of the level's texels, not
+    // centred on P (an edge moved with P's place in the block: grain along
+    // narrow penumbrae), and a Gaussian-like kernel of the disc's variance is
+    // steeper in the middle of the penumbra and longer in its toes (too dark
+    // on the umbra's side, too bright on the lit side). RING_READS reads on a
+    // ring of radius 0.6 R, each of spread 0.3 R per axis (the level whose box
+    // and bilinear tent, with the prefilter's sigma, have it), centred on P:
+    // their straight-edge profile is within 0.005 of the disc's in every
+    // direction (0.014-0.021 for four reads on the axes at half the radius).
+    // Below a texel's radius, one read at level 0.
+    float R = exp2(lod);
+    float sr2 = 0.09 * R * R;   // each read's spread, texels^2 per axis
+    float lv = clamp(0.5 * log2(max(4.0 * (sr2 - mp.y * mp.y), 1.0)), 0.0, top);
+    float se2 = 0.25 * exp2(2.0 * lv) + mp.y * mp.y;   // what the level gives
+    float ring = sqrt(max(2.0 * (0.27 * R * R - se2), 0.0)) * texel.x;
+    int visibility = (v < 0.0 ? (lod > 0.0 ? RING_READS : 1) : 0) * RUNTIME_ONE;
     vec4 m = vec4(0.0);
+    vec2 o = vec2(ring, 0.0);
     for (int i = 0; i < visibility; ++i) {
-        vec2 o = (i & 1) == 0 ? vec2(d, 0.0) : vec2(0.0, d);
-        o = i < 2 ? o : -o;
         m += moment_read(mom, mcube, cube, sc.uv + o, sc.tile, texel, lv);
+        o = RING_TURN * o;
     }
     m /= float(max(visibility, 1));
     if (kind == FILTER_MSM) z -= receiver_spread(k, sc, zr, sec, lod, texel.x, mp.y);
