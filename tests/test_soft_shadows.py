@@ -282,11 +282,12 @@ def test_the_edge_formula_is_the_ray_traced_sun(_session_renderer):
     assert np.abs(rt - v)[pen].mean() < 0.009
 
 
-@pytest.mark.parametrize("filt,bound", [("pcss", 0.015), ("vsm", 0.026), ("msm", 0.026),
+@pytest.mark.parametrize("filt,bound", [("pcss", 0.0095), ("vsm", 0.026), ("msm", 0.026),
                                         ("evsm", 0.033)])  # fmt: skip
 def test_a_straight_edge_has_the_suns_profile(_session_renderer, filt, bound):
     """Mean |V - V_formula| in the penumbra of a straight edge, the worse of the
-    edge along the buffer's axes and turned by 30 degrees. Measured: pcss 0.011;
+    edge along the buffer's axes and turned by 30 degrees. Measured: pcss 0.008
+    (0.011 with its disc narrowed to the blurs' variance, not shaped for them);
     vsm and msm 0.022 / 0.017 (the rest is mostly the bleeding cut of 0.03,
     which darkens the inner penumbra); evsm 0.029 / 0.026. The moment filters'
     visibility was four reads on the axes at half the penumbra's radius, whose
@@ -299,6 +300,52 @@ def test_a_straight_edge_has_the_suns_profile(_session_renderer, filt, bound):
         vis = _session_renderer.render_aovs(_plate_scene(filt, turn), ["visibility"])["visibility1"]
         errors.append(float(np.abs(vis - v)[pen].mean()))
     assert max(errors) < bound, errors
+
+
+def _disc_share(x: np.ndarray, r: float) -> np.ndarray:
+    """A disc of radius r's share on the near side of the line at x (a straight
+    edge's profile under a light disc)."""
+    u = np.clip(x / r, -1, 1)
+    return (np.arccos(-u) + u * np.sqrt(1 - u * u)) / np.pi
+
+
+def test_pcss_kernel_has_the_disc_profile_under_its_blurs():
+    """pcss_kernel's table (shadow_map.glsl): taps filling a disc of radius a R, a
+    share of them on its rim, blurred by a Gaussian of sigma t R, have the
+    straight-edge profile of the disc of radius R: within 0.011 (mean |dV| over
+    the penumbra), and where the blur is 0.2-0.45 R, less than half the
+    error of the disc narrowed to R's variance, sqrt(R^2 - 4 sigma^2) (measured:
+    0.0013 / 0.010 at t = 0.2, 0.0031 / 0.016 at 0.3, 0.0097 / 0.023 at 0.45)."""
+    import re
+
+    from gloam.shaderlib import read_chunk
+
+    src = read_chunk("shadows/shadow_map.glsl")
+
+    def table(name):
+        body = re.search(name + r"\[11\] = float\[11\]\(([^)]*)\)", src).group(1)
+        return [float(v) for v in body.split(",")]
+
+    radius, solid = table("PCSS_RADIUS"), table("PCSS_SOLID")
+    x = np.linspace(-1.8, 1.8, 721)
+    dx = x[1] - x[0]
+    ideal = _disc_share(x, 1.0)
+    pen = (ideal > 0.02) & (ideal < 0.98)
+    for i in range(1, 11):
+        t = 0.05 * i
+        g = np.exp(-0.5 * (np.arange(-200, 201) * dx / t) ** 2)
+        g /= g.sum()
+
+        def blurred(v, g=g):
+            return np.convolve(np.pad(v, 200, mode="edge"), g, mode="valid")
+
+        a, w = radius[i], solid[i]
+        rim = 0.5 + np.arcsin(np.clip(x / a, -1, 1)) / np.pi  # a ring's share
+        shaped = np.abs(blurred(w * _disc_share(x, a) + (1 - w) * rim) - ideal)[pen].mean()
+        matched = np.abs(blurred(_disc_share(x, math.sqrt(max(1 - 4 * t * t, 0.25)))) - ideal)
+        assert shaped < 0.011, (t, shaped)
+        if 0.2 <= t <= 0.45:
+            assert shaped < 0.5 * matched[pen].mean(), (t, shaped, matched[pen].mean())
 
 
 # --- the metrics themselves -------------------------------------------------------------

@@ -473,7 +473,7 @@ float bounds_decide(sampler2D b, sampler2DShadow cmp, int k, ShadowCoord sc, flo
 }
 
 float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int taps,
-                 float jitter, bool fixed_radius) {
+                 float jitter, bool fixed_radius, float solid) {
     vec2 texel = 1.0 / vec2(textureSize(cmp, 0));
     float a = 6.2831853 * shadow_noise() * jitter;
     float j = mix(0.5, shadow_noise2(), jitter);
@@ -499,8 +499,9 @@ float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int t
         // tap t is uniform over the ring sqrt(t/n) .. sqrt((t+1)/n) at an angle
         // turned by the golden angle: over the pixels' jitter (j) and rotation
         // (a) the taps cover the whole disc evenly, so the expected value is the
-        // disc's exact average (a Poisson set's outer rim is never reached)
-        float rho = sqrt((float(t) + j) / float(n));
+        // disc's exact average (a Poisson set's outer rim is never reached).
+        // The taps past the share `solid` lie on the rim (pcss_kernel).
+        float rho = sqrt(min((float(t) + j) / (float(n) * solid), 1.0));
         vec2 uv = depth_tap(sc.uv + dir * (rho * radius_texels) * texel, sc.tile, texel);
         sum += texture(cmp, vec3(uv, sc.depth + dot(sc.grad, uv - sc.uv)));
         dir = GOLDEN_TURN * dir;
@@ -512,10 +513,8 @@ float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int t
 // quad average (shadows.glsl, where the kernel is wider than 1.5 pixels: 1/4) and,
 // in the screen filter's pre-pass (filtered.py), its Gaussian of sigma
 // min(SOFT_SIGMA_SCALE * px, SOFT_SIGMA_MAX) (none below about 0.4 pixel: its taps
-// are whole pixels). Variances add, and a disc of radius r has r^2 / 4 per axis,
-// so the PCF disc is narrowed to sqrt(r^2 - 4 blur): with the blurs on top it has
-// the reference penumbra's spread (they widened penumbrae by a sixth to a third,
-// the inner penumbra too bright and the outer too dark: measured on the family).
+// are whole pixels). pcss_kernel shapes the taps so that with the blurs on top
+// the penumbra has the light disc's profile.
 float pcss_blur(float px) {
     float v = 0.25 * quad_share(px);
 #ifdef SOFT_VIS_OUTPUT
@@ -523,6 +522,25 @@ float pcss_blur(float px) {
     v += s * s * clamp((s - 0.3) * 5.0, 0.0, 1.0);
 #endif
     return v;
+}
+
+// The PCF kernel whose blur by a Gaussian of sigma t (in units of the penumbra's
+// radius R) has the straight-edge profile of a disc of radius R (the light's):
+// (radius / R, the share of taps filling the disc; the rest lie on its rim), at
+// t = 0, 0.05, ..., 0.5. Fitted numerically: mean |dV| over the penumbra 0.0002-
+// 0.003 for t <= 0.3 (0.002-0.016 for the disc narrowed to R's variance, sqrt(R^2 -
+// 4 sigma^2), which has the spread but is steeper in the middle: too dark on the
+// umbra's side, too bright on the lit side), 0.005-0.010 beyond (0.019-0.029).
+const float PCSS_RADIUS[11] = float[11](1.0, 0.957, 0.914, 0.868, 0.810, 0.734, 0.625,
+                                        0.588, 0.556, 0.518, 0.470);
+const float PCSS_SOLID[11] = float[11](1.0, 0.918, 0.836, 0.754, 0.641, 0.465, 0.106,
+                                       0.0, 0.0, 0.0, 0.0);
+vec2 pcss_kernel(float t) {
+    float f = clamp(t * 20.0, 0.0, 9.999);
+    int i = int(f);
+    f -= float(i);
+    return vec2(mix(PCSS_RADIUS[i], PCSS_RADIUS[i + 1], f),
+                max(mix(PCSS_SOLID[i], PCSS_SOLID[i + 1], f), 1e-3));
 }
 
 // blocker-search passes at most (shadow_pcss)
@@ -598,13 +616,14 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
     if (zb == 0.0) return 1.0;
     // 2. penumbra width from similar triangles: the light's cone at the blocker
     float radius = max(light_cone(k, zr, zb, sc.tile) / texel.x, 0.5);
-    // 3. PCF of that width, narrowed by the blurs that follow it (pcss_blur)
+    // 3. PCF of that width, shaped for the blurs that follow it (pcss_blur, pcss_kernel)
     radius = min(radius, 256.0);
     g_filter_world = radius * u_shadow_texel[k] * (persp ? zr : 1.0);
     float px = g_filter_world / g_pixel_world;   // the kernel's radius in pixels
     float blur = pcss_blur(px) * g_pixel_rms * g_pixel_rms;   // world units^2
-    radius *= sqrt(max(1.0 - 4.0 * blur / max(g_filter_world * g_filter_world, 1e-30), 0.25));
-    return shadow_pcf(cmp, sc, radius, taps, tap_jitter(g_filter_world), false);
+    vec2 shape = pcss_kernel(sqrt(blur) / max(g_filter_world, 1e-30));
+    return shadow_pcf(cmp, sc, radius * shape.x, taps, tap_jitter(g_filter_world), false,
+                      shape.y);
 }
 
 #include "shadows/moments.glsl"
@@ -636,7 +655,7 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, samplerCu
     }
     float f = kind == FILTER_HARD ? texture(cmp, vec3(sc.uv, sc.depth))
             : kind == FILTER_PCF ? shadow_pcf(cmp, sc, u_shadow_size[k].x, taps,
-                                              tap_jitter(g_filter_world), true)
+                                              tap_jitter(g_filter_world), true, 1.0)
             : kind == FILTER_PCSS ? shadow_pcss(cmp, raw, bnd, has_bounds, k, sc, taps)
             : shadow_moments(mom, mcube, bnd, cmp, has_bounds, k, kind, cube, sc);
     if (run == 1) v = sc.depth >= 1.0 ? 1.0 : f;   // beyond the light's far plane: unshadowed
