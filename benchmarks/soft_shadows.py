@@ -3,9 +3,14 @@
 point and spot lights of radius 0.1-0.8, directional of 0.5-5 degrees), each
 filter at shadow size 2048. Prints per filter the worst pen_mae, area (the
 farthest from 1), grain and bleed over the family, next to the targets, and
-the per-scene table with --all. Also the prefilter cost of the moment filters.
+the per-scene table with --all.
 
-    .venv/bin/python benchmarks/soft_shadows.py [--scenes 20] [--size 256x192] [--all]
+The reference takes 1024 rays per pixel by default (the suite's reduced family
+takes 256, REFERENCE_SAMPLES): a reference's own noise is high-frequency error
+the metrics charge to the filter (256 rays against 4096: mean |dV| 0.005-0.006
+in the penumbra, nearly all of it "grain"; 1024 against 4096: 0.002-0.0025).
+
+    .venv/bin/python benchmarks/soft_shadows.py [--scenes 20] [--size 256x192] [--rays 1024] [--all]
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ import json
 import time
 
 import gloam
-from gloam.techniques.shadows.family import REFERENCE_SAMPLES, evaluate, soft_family
+from gloam.techniques.shadows.family import evaluate, soft_family
 
 TARGETS = {
     "pcss": {"pen_mae": 0.06, "area": (0.75, 1.33), "grain": 0.02, "bleed": 0.01},
@@ -42,6 +47,7 @@ def main() -> None:
     ap.add_argument("--size", default="256x192")
     ap.add_argument("--filters", default="pcf,pcss,vsm,evsm,msm")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--rays", type=int, default=1024, help="the reference's rays per pixel")
     ap.add_argument("--all", action="store_true", help="print every scene's figures")
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--only", default="", help="comma list of scene indices")
@@ -57,7 +63,7 @@ def main() -> None:
         for fam in family:
             ref = mask = None
             for f in filters:
-                m, _vis, ref, mask = evaluate(r, fam, f, ref, mask)
+                m, _vis, ref, mask = evaluate(r, fam, f, ref, mask, rays=args.rays)
                 per[f].append({"scene": fam.name, **m})
             if args.all:
                 print(fam.name, {f: {k: round(v, 3) for k, v in per[f][-1].items()
@@ -66,7 +72,7 @@ def main() -> None:
     if args.json:
         print(json.dumps({"summary": summary, "scenes": per}, indent=2))
         return
-    print(f"\n{len(family)} scenes, {w}x{h}, reference {REFERENCE_SAMPLES} rays, "
+    print(f"\n{len(family)} scenes, {w}x{h}, reference {args.rays} rays, "
           f"{time.perf_counter() - t0:.0f} s")  # fmt: skip
     print("| filter | worst pen_mae | area range | worst grain | worst bleed |")
     print("|---|---|---|---|---|")

@@ -179,9 +179,11 @@ def soft_metrics(vis: np.ndarray, ref: np.ndarray, mask: np.ndarray) -> dict[str
     }
 
 
-def evaluate(renderer, fam: FamilyScene, filt: str, ref=None, mask=None, extra=None):
+def evaluate(renderer, fam: FamilyScene, filt: str, ref=None, mask=None, extra=None,
+             rays: int = REFERENCE_SAMPLES):
     """(metrics, visibility, reference, mask) of one scene with the light's filter
-    set to ``filt`` ("hard", "pcf", "pcss", "vsm", "evsm", "msm")."""
+    set to ``filt`` ("hard", "pcf", "pcss", "vsm", "evsm", "msm"); the reference,
+    where not given, from ``rays`` rays per pixel."""
     from .raytraced import visibility_from_renderer
 
     s = fam.scene.model_copy(deep=True)
@@ -190,6 +192,6 @@ def evaluate(renderer, fam: FamilyScene, filt: str, ref=None, mask=None, extra=N
     if mask is None:
         mask = interior_ground(renderer, fam)
     if ref is None:
-        ref = visibility_from_renderer(renderer, fam.scene, fam.light, REFERENCE_SAMPLES, seed=1)
+        ref = visibility_from_renderer(renderer, fam.scene, fam.light, rays, seed=1)
     vis = renderer.render_aovs(s, ["visibility"])[f"visibility{fam.light}"]
     return soft_metrics(vis, ref, mask), vis, ref, mask
