@@ -254,7 +254,9 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     float ls = clamp(log2(max(search / texel.x, 1.0)), 0.0, top);
     bool found = false;   // a region that sees blockers within their cone
     float zb = z;
-    for (int pass = 0; pass < searches; ++pass) {
+    // finest first, and no read past the first region that finds (a loop on a
+    // runtime condition: a block of pixels stops once each has found)
+    for (int pass = 0; pass < searches && !found; ++pass) {
         float lj = max(ls - SEARCH_STEP * float(SEARCH_LEVELS - 1 - pass), 0.0);
         vec4 mj = moment_read(mom, mcube, cube, sc.uv, sc.tile, texel, lj);
         float zbj;
@@ -263,7 +265,7 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
         // depth: a region much wider than the cone sees blockers that are not P's
         float zl = moment_linear(k, zbj) / sec;
         bool fits = exp2(lj) <= max(2.0 * light_cone(k, zr, zl, sc.tile) / texel.x, 2.0);
-        if (fits && lj_lit < 0.98 && !found) {
+        if (fits && lj_lit < 0.98) {
             found = true;
             zb = zbj;
         }
