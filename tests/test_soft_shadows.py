@@ -37,8 +37,8 @@ def test_pcss_finds_its_blockers(family_results):
     """The defect this replaced: blocker searches that miss (no shadow where the
     reference has an umbra, stippled rims), and a tilted floor shadowing itself
     under the kernel (a third too dark), penumbrae widened by the blurs after the
-    taps. Measured here, worst of six scenes: bleed 0.00, pen_mae 0.040, area
-    0.95-1.08, grain 0.029 (a sun over a pole: a one-pixel penumbra). The issue's
+    taps. Measured here, worst of six scenes: bleed 0.00, pen_mae 0.034, area
+    0.96-1.13, grain 0.029 (a sun over a pole: a one-pixel penumbra). The issue's
     targets: pen_mae 0.06, area 0.75-1.33 (asserted), grain 0.02, bleed 0.01."""
     rows = family_results["pcss"]
     assert max(m["bleed"] for m in rows) <= 0.01

@@ -488,10 +488,14 @@ float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int t
     float need = float(taps) * px * px * 4.0;
     if (fixed_radius) need = min(need, 1.3962634 * radius_texels * radius_texels);
     int n = clamp(int(ceil(need)), min(4, taps), taps);
-    // a pcss kernel within a pixel but many texels wide (a sharp penumbra in a fine
-    // buffer): its fixed pattern quantizes the edge's position to 1 / n of the
-    // kernel, which shows as grain along one-pixel penumbrae; twice the taps
-    if (!fixed_radius && px < 1.0 && radius_texels > 4.0) n = min(2 * n, MAX_TAPS);
+    // a pcss kernel within two pixels but many texels wide (a sharp penumbra in a
+    // fine buffer): its fixed pattern (below a pixel) quantizes the edge's position
+    // to 1 / n of the kernel, and its turned taps' noise (up to two pixels) is left
+    // to a screen filter whose blur there is under about half a pixel (pcss_blur);
+    // both show as grain along penumbrae a few pixels wide: twice the taps (the
+    // soft-shadow family's directional light over a floating caster: grain 0.024
+    // -> 0.017 with the limit at two pixels rather than one)
+    if (!fixed_radius && px < 2.0 && radius_texels > 4.0) n = min(2 * n, MAX_TAPS);
     n *= g_reach;
     float sum = 0.0;
     vec2 dir = vec2(cos(a), sin(a));
