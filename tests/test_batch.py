@@ -299,7 +299,11 @@ def test_ctrl_c_stops_cleanly_and_a_rerun_resumes(batch_dir):
     env = {**os.environ, "GLOAM_BATCH_FAULT": "sleep:0.15"}
     cmd = [sys.executable, "-m", "gloam", "batch", str(jobs_file), "-o", str(out),
            "--workers", "2", "-q"]  # fmt: skip
-    p = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    # SIGINT at its default in the child: a shell without job control starts its
+    # background commands with SIGINT ignored, which the child would inherit
+    # (Python then raises no KeyboardInterrupt, and the batch runs to its end)
+    p = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     manifest = out / "manifest.jsonl"
     deadline = time.time() + 120
     while time.time() < deadline:
