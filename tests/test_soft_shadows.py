@@ -257,6 +257,13 @@ def _plate_scene(filt: str, turn: float) -> gloam.Scene:
     }, source="<plate>")  # fmt: skip
 
 
+def _disc_share(x: np.ndarray, r: float) -> np.ndarray:
+    """A disc of radius r's share on the near side of the line at x (a straight
+    edge's profile under a light disc)."""
+    u = np.clip(x / r, -1, 1)
+    return (np.arccos(-u) + u * np.sqrt(1 - u * u)) / np.pi
+
+
 def _edge_visibility(renderer, turn: float) -> tuple[np.ndarray, np.ndarray]:
     """(the sun's visible share from the formula, the floor's pixels within 0.4 m of
     the edge and away from the corners). From a floor point x metres outside the
@@ -267,8 +274,7 @@ def _edge_visibility(renderer, turn: float) -> tuple[np.ndarray, np.ndarray]:
     a = math.radians(turn)
     pos = np.nan_to_num(renderer.render_aovs(_plate_scene("hard", turn), ["position"])["position"])
     x = pos @ [math.cos(a), 0.0, -math.sin(a)] - 1.0
-    u = np.clip(np.arctan2(x, PLATE_HEIGHT - 0.005) / math.radians(SUN_ANGLE / 2), -1, 1)
-    v = (np.arccos(-u) + u * np.sqrt(1 - u * u)) / math.pi
+    v = _disc_share(np.arctan2(x, PLATE_HEIGHT - 0.005), math.radians(SUN_ANGLE / 2))
     along = np.abs(pos @ [math.sin(a), 0.0, math.cos(a)])
     floor = (np.abs(pos[..., 1]) < 1e-3) & (along < 0.7) & (np.abs(x) < 0.4)
     return v, floor
@@ -304,13 +310,6 @@ def test_a_straight_edge_has_the_suns_profile(_session_renderer, filt, bound):
         vis = _session_renderer.render_aovs(_plate_scene(filt, turn), ["visibility"])["visibility1"]
         errors.append(float(np.abs(vis - v)[pen].mean()))
     assert max(errors) < bound, errors
-
-
-def _disc_share(x: np.ndarray, r: float) -> np.ndarray:
-    """A disc of radius r's share on the near side of the line at x (a straight
-    edge's profile under a light disc)."""
-    u = np.clip(x / r, -1, 1)
-    return (np.arccos(-u) + u * np.sqrt(1 - u * u)) / np.pi
 
 
 def test_pcss_kernel_has_the_disc_profile_under_its_blurs():

@@ -8,7 +8,7 @@
 // Light bleeding (a lit gap where shadows overlap): visibility below u_shadow_moment.x
 // is cut to 0 and the rest rescaled.
 // With a light size (u_shadow_size.y > 0), soft shadows with contact hardening at a
-// constant number of fetches (five, then RING_READS = five): the moments over the light's
+// constant number of fetches (five, then RING_READS): the moments over the light's
 // footprint (mip levels of the search region, as PCSS's) give the blockers' mean depth (z_b = (E z - p z) /
 // (1 - p), p the lit share: variance soft shadow maps, Yang et al. 2010; msm's
 // from its four moments, as moment soft shadow maps, Peters et al. 2016); the
@@ -162,10 +162,15 @@ float region_blockers(vec4 m, int kind, float z, out float zb) {
     return lit;
 }
 
+// The spread per axis (moment texels^2) of one bilinear read at mip level `level`
+// of box-filtered levels over the prefilter's Gaussian of sigma
+float read_spread(float level, float sigma) {
+    return 0.25 * exp2(2.0 * level) + sigma * sigma;
+}
+
 // The spread (one standard deviation, in z) of a tilted receiver's own depths
 // under a moment read at level `lod`: its tangent plane's buffer depth varies by
-// sc.grad . duv (screen_plane), and per axis the read spans 4^lod / 4 texels^2
-// (box-filtered mip levels, read bilinearly) plus the prefilter's sigma^2. MSM
+// sc.grad . duv (screen_plane), and per axis the read spans read_spread. MSM
 // counts the receiver's nearer half as blockers (its reconstruction, unlike
 // Chebyshev's bound, is not 1 where P lies at the mean), so its query depth moves
 // this far towards the light: on the random family (benchmarks/soft_random.py:
@@ -178,7 +183,7 @@ float receiver_spread(int k, ShadowCoord sc, float zr, float sec, float lod, flo
     vec2 mr = u_shadow_moment_range[k];
     // d(moment depth) / d(buffer depth)
     float dz = sec * linear_depth_slope(k, zr) / (mr.y - mr.x);
-    float kernel = texel * texel * (0.25 * exp2(2.0 * lod) + sigma * sigma);
+    float kernel = texel * texel * read_spread(lod, sigma);
     return zr * sec < mr.y ? abs(dz) * sqrt(dot(sc.grad, sc.grad) * kernel) : 0.0;
 }
 
@@ -291,7 +296,7 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     float R = exp2(lod);
     float sr2 = 0.09 * R * R;   // each read's spread, texels^2 per axis
     float lv = clamp(0.5 * log2(max(4.0 * (sr2 - mp.y * mp.y), 1.0)), 0.0, top);
-    float se2 = 0.25 * exp2(2.0 * lv) + mp.y * mp.y;   // what the level gives
+    float se2 = read_spread(lv, mp.y);   // what the level gives
     float ring = sqrt(max(2.0 * (0.27 * R * R - se2), 0.0)) * texel.x;
     int visibility = (v < 0.0 ? (lod > 0.0 ? RING_READS : 1) : 0) * RUNTIME_ONE;
     vec4 m = vec4(0.0);

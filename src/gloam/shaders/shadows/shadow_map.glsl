@@ -493,10 +493,10 @@ float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int t
     // to 1 / n of the kernel, and its turned taps' noise (up to two pixels) is left
     // to a screen filter whose blur there is under about half a pixel (pcss_blur);
     // both show as grain along penumbrae a few pixels wide: twice `taps` (at most
-    // MAX_TAPS) whatever the kernel's area (the
-    // soft-shadow family's grain: a sun over a pole 0.026 -> 0.019, a directional
-    // light over a floating caster 0.024 -> 0.017, against twice the area's taps
-    // below one pixel; the reference scene's frame unchanged within the noise)
+    // MAX_TAPS) whatever the kernel's area (the soft-shadow family's grain: a sun
+    // over a pole 0.026 -> 0.019, a directional light over a floating caster 0.024
+    // -> 0.017, against twice the area's taps below one pixel; the reference
+    // scene's frame unchanged within the noise)
     if (!fixed_radius && px < 2.0 && radius_texels > 4.0) n = min(2 * taps, MAX_TAPS);
     n *= g_reach;
     float sum = 0.0;
