@@ -11,6 +11,7 @@ the metrics charge to the filter (256 rays against 4096: mean |dV| 0.005-0.006
 in the penumbra, nearly all of it "grain"; 1024 against 4096: 0.002-0.0025).
 
     .venv/bin/python benchmarks/soft_shadows.py [--scenes 20] [--size 256x192] [--rays 1024] [--all]
+    .venv/bin/python benchmarks/soft_shadows.py --family slabs --scenes 12 --size 160x120
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import json
 import time
 
 import gloam
-from gloam.techniques.shadows.family import evaluate, soft_family
+from gloam.techniques.shadows.family import evaluate, slab_family, soft_family
 
 TARGETS = {
     "pcss": {"pen_mae": 0.06, "area": (0.75, 1.33), "grain": 0.02, "bleed": 0.01},
@@ -51,10 +52,13 @@ def main() -> None:
     ap.add_argument("--all", action="store_true", help="print every scene's figures")
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--only", default="", help="comma list of scene indices")
+    ap.add_argument("--family", choices=("soft", "slabs"), default="soft",
+                    help="soft: the family above; slabs: thick boxes floating under large, "
+                         "high lights (family.slab_family), the two-layer case")  # fmt: skip
     args = ap.parse_args()
     w, h = (int(v) for v in args.size.split("x"))
     filters = args.filters.split(",")
-    family = soft_family(args.scenes, args.seed, w, h)
+    family = (soft_family if args.family == "soft" else slab_family)(args.scenes, args.seed, w, h)
     if args.only:
         family = [family[int(k)] for k in args.only.split(",")]
     per: dict[str, list[dict]] = {f: [] for f in filters}

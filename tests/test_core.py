@@ -239,3 +239,52 @@ def test_a_moved_object_updates_its_record_only(renderer):
     s.objects[0].material.double_sided = False
     renderer.render(s)
     assert table.batches != batches
+
+
+def test_every_feature_in_one_frame_fits_the_texture_units(renderer):
+    """Four PCSS lights (five samplers each: both depth layers, the bounds),
+    volumetric fog, a cube-map environment, a textured, normal-mapped wall and
+    FXAA in one frame, after every other test of the session has bound its
+    names on the same renderer: the units (never freed by name) suffice, since
+    the passes that bind all they read right before drawing share PASS_UNITS."""
+    import pathlib
+
+    from gloam.core.units import PASS_UNITS
+
+    ex = pathlib.Path(__file__).resolve().parents[1] / "examples"
+    s = gloam.load_scene(ex / "envmap_cube.toml").model_dump()
+    wall = gloam.load_scene(ex / "normal_wall.toml").model_dump()["objects"][0]
+    wall.update(position=[0, 1, -2])
+    s["objects"].append(wall)
+    s["lights"] += [{"type": "point", "position": [2 * np.cos(k), 3, 2 * np.sin(k)],
+                     "radius": 0.2, "shadow": {"filter": "pcss", "size": 128}}
+                    for k in range(4)]  # fmt: skip
+    s["fog"] = {"mode": "volumetric", "density": 0.05, "steps": 8}
+    s["render"].update(width=64, height=48, samples=1, aa="fxaa")
+    scene_ = gloam.scene_from_dict(s, source="<every feature>", base_dir=ex)
+    assert renderer.render(scene_).shape == (48, 64, 3)
+    names = renderer.units.names()
+    assert {f"shadow_braw_{k}" for k in range(4)} <= set(names)
+    assert set(PASS_UNITS) <= set(names)
+    assert not {"fxaa_color", "soft_src", "moments_source"} & set(names)
+
+
+def test_texture_units_name_only_what_the_frame_binds(renderer):
+    """Units are handed out per top-level frame: after a frame with four PCSS
+    lights (five samplers each), a frame without shadows holds none of their
+    names, so a long-lived renderer that renders many different scenes does not
+    run out of the GL's units (a test session's renderer did, at 32). A unit that
+    held a comparing sampler and now holds a texture reads the texture as it is
+    (the examples' and the lecture pages' pictures check that)."""
+    lights = [{"type": "point", "position": [2 * np.cos(k), 3, 2 * np.sin(k)], "radius": 0.2,
+               "shadow": {"filter": "pcss", "size": 128}} for k in range(4)]  # fmt: skip
+    objects = [{"mesh": "plane", "size": 6}, {"mesh": "sphere", "position": [0, 0.6, 0]}]
+    view = {"render": {"width": 48, "height": 32, "samples": 1},
+            "camera": {"position": [0, 4, 5], "target": [0, 0, 0]}}  # fmt: skip
+    renderer.render(scene(**view, lights=lights, objects=objects))
+    names = renderer.units.names()
+    assert {"shadow_cmp_3", "shadow_bcmp_3", "shadow_braw_3", "shadow_bounds_3"} <= set(names)
+    assert sorted(names.values()) == list(range(len(names)))
+    plain = [{"type": "directional", "direction": [0, -1, 0]}]
+    renderer.render(scene(**view, lights=plain, objects=objects))
+    assert not any(n.startswith("shadow_") for n in renderer.units.names())

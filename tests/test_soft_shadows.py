@@ -11,7 +11,14 @@ import numpy as np
 import pytest
 
 import gloam
-from gloam.techniques.shadows.family import box5, erode, evaluate, soft_family, soft_metrics
+from gloam.techniques.shadows.family import (
+    box5,
+    erode,
+    evaluate,
+    slab_family,
+    soft_family,
+    soft_metrics,
+)
 
 FILTERS = ("pcss", "vsm", "evsm", "msm")
 
@@ -45,6 +52,20 @@ def test_pcss_finds_its_blockers(family_results):
     assert max(m["pen_mae"] for m in rows) <= 0.06
     assert max(m["grain"] for m in rows) <= 0.04
     assert min(m["area"] for m in rows) >= 0.75 and max(m["area"] for m in rows) <= 1.33
+
+
+def test_pcss_keeps_the_umbra_of_a_thick_floating_caster(_session_renderer):
+    """Six floating boxes under large, high lights (family.slab_family): where the
+    light's rim reaches past a side, the side's lower edge casts the umbra's edge,
+    and the near faces' depth buffer holds only the top. PCSS of one depth layer
+    lit part of the umbra (bleed 0.020 and 0.052 in two of these six, 0.119 in the
+    twelfth, measured); with the back faces' slice (shadow_map.glsl, shadow_pcss
+    step 4): 0.002 at most, and pen_mae 0.023-0.034 (0.025-0.036 without)."""
+    rows = [evaluate(_session_renderer, fam, "pcss", rays=128)[0]
+            for fam in slab_family(6, seed=0, width=160, height=120)]  # fmt: skip
+    assert all(m["penumbra_pixels"] >= 500 for m in rows)
+    assert max(m["bleed"] for m in rows) <= 0.01
+    assert max(m["pen_mae"] for m in rows) <= 0.04
 
 
 def test_msm_is_right_and_smooth(family_results):

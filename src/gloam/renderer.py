@@ -31,7 +31,7 @@ from .context import gl_info, open_context
 from .core.frame import Frame, set_uniform
 from .core.state import PassState
 from .core.table import DrawTable, GpuMesh
-from .core.units import TextureUnits
+from .core.units import PASS_UNITS, TextureUnits
 from .errors import GloamError, SceneError, warn
 from .features import default_feature_classes
 from .images import RenderedImage
@@ -204,7 +204,7 @@ class Renderer:
         #: optional callable(done, total) for long CPU work (ray-traced shadows)
         self.progress = None
         self.max_texture_size = int(self.ctx.info["GL_MAX_TEXTURE_SIZE"])
-        self.units = TextureUnits(self.ctx.max_texture_units)
+        self.units = TextureUnits(self.ctx.max_texture_units, self.ctx)
         self.meshes = MeshCache(self.ctx)
         self._textures: dict[object, object] = {}
         self._targets: OrderedDict[tuple, _Target] = OrderedDict()
@@ -450,7 +450,7 @@ class Renderer:
         luma_fbo.use()
         PassState((0, 0, w, h), depth_test=False, depth_write=False).apply(ctx)
         prog = self.programs.get("core/fullscreen.vert", "core/fxaa_luma.frag")
-        set_uniform(prog, "u_color", self.units.bind(src, "fxaa_color"))
+        set_uniform(prog, "u_color", self.units.bind(src, PASS_UNITS[0]))
         self.fullscreen(prog)
         # 2. the frame copied as it is (a blit); depth 1 where FXAA's contrast test
         #    finds no edge, the cleared 0 on edge pixels
@@ -459,7 +459,7 @@ class Renderer:
         depth_fbo.clear(depth=0.0)
         PassState((0, 0, w, h), depth_func="1").apply(ctx)  # "1": GL_ALWAYS
         prog = self.programs.get("core/fullscreen.vert", "core/fxaa_edges.frag")
-        set_uniform(prog, "u_luma", self.units.bind(luma, "fxaa_luma"))
+        set_uniform(prog, "u_luma", self.units.bind(luma, PASS_UNITS[1]))
         set_uniform(prog, "u_texel", (1.0 / w, 1.0 / h))
         set_uniform(prog, "u_fxaa", FXAA_SETTINGS)
         self.fullscreen(prog)
@@ -467,8 +467,8 @@ class Renderer:
         fbo.use()
         PassState((0, 0, w, h), depth_func=">", depth_write=False, srgb=True).apply(ctx)
         prog = self.programs.get("core/fullscreen.vert", "core/fxaa.frag")
-        set_uniform(prog, "u_color", self.units.bind(src, "fxaa_color"))
-        set_uniform(prog, "u_luma", self.units.bind(luma, "fxaa_luma"))
+        set_uniform(prog, "u_color", self.units.bind(src, PASS_UNITS[0]))
+        set_uniform(prog, "u_luma", self.units.bind(luma, PASS_UNITS[1]))
         set_uniform(prog, "u_texel", (1.0 / w, 1.0 / h))
         set_uniform(prog, "u_fxaa", FXAA_SETTINGS)
         self.fullscreen(prog)
@@ -645,6 +645,7 @@ class Renderer:
         self._trim_textures()
         self._warn_about(scene, camera)
         self._mark("scene sync")
+        self.units.reset()  # this frame's names only (core/units.py)
         image = self.render_frame(scene, camera, w, h, s, shading=shading)
         if self.profiler is not None:
             self.profiler.mark(self.ctx, "flip")
@@ -733,6 +734,7 @@ class Renderer:
         w, h, _ = self._settings(scene, width, height, 1, aovs=True)
         camera = _checked_camera(camera or scene.camera)
         self.table.sync(scene)
+        self.units.reset()  # this frame's names only (core/units.py)
         frame = Frame(self, scene, camera, w, h, 1, purpose="aovs", aov_names=tuple(names))
         ctx = self.ctx
         fbo, depth_tex, *others = self.float_target(w, h, 4)

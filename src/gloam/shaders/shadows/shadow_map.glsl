@@ -4,7 +4,9 @@
 //
 // Each shadowed light owns a slot k < SHADOW_SLOTS: one depth texture, bound
 // twice (u_shadow_cmp_k with hardware depth comparison, u_shadow_raw_k without,
-// for the PCSS blocker search). Directional and spot lights use one view, whose
+// for the PCSS blocker search), and for PCSS with a light size a second one of
+// the casters' back faces (u_shadow_bcmp_k / u_shadow_braw_k, SHADOW_BACK_k 1:
+// shadow_pcss's step 4). Directional and spot lights use one view, whose
 // coordinate comes interpolated from the vertex stage (v_shadow[k],
 // shadow_map_vertex.glsl); point lights use six 90-degree views packed in a 3x2
 // atlas, the face chosen per fragment by the major axis of P - light, which
@@ -115,6 +117,14 @@ uniform sampler2D u_shadow_bounds_0;
 #define u_shadow_bounds_0 u_shadow_raw_0
 #define SHADOW_BOUNDS_0 0
 #endif
+#if SHADOW_BACK_0
+uniform sampler2DShadow u_shadow_bcmp_0;
+uniform sampler2D u_shadow_braw_0;
+#else
+#define u_shadow_bcmp_0 u_shadow_cmp_0
+#define u_shadow_braw_0 u_shadow_raw_0
+#define SHADOW_BACK_0 0
+#endif
 #endif
 #if SHADOW_SLOTS > 1
 uniform sampler2DShadow u_shadow_cmp_1;
@@ -134,6 +144,14 @@ uniform sampler2D u_shadow_bounds_1;
 #else
 #define u_shadow_bounds_1 u_shadow_raw_1
 #define SHADOW_BOUNDS_1 0
+#endif
+#if SHADOW_BACK_1
+uniform sampler2DShadow u_shadow_bcmp_1;
+uniform sampler2D u_shadow_braw_1;
+#else
+#define u_shadow_bcmp_1 u_shadow_cmp_1
+#define u_shadow_braw_1 u_shadow_raw_1
+#define SHADOW_BACK_1 0
 #endif
 #endif
 #if SHADOW_SLOTS > 2
@@ -155,6 +173,14 @@ uniform sampler2D u_shadow_bounds_2;
 #define u_shadow_bounds_2 u_shadow_raw_2
 #define SHADOW_BOUNDS_2 0
 #endif
+#if SHADOW_BACK_2
+uniform sampler2DShadow u_shadow_bcmp_2;
+uniform sampler2D u_shadow_braw_2;
+#else
+#define u_shadow_bcmp_2 u_shadow_cmp_2
+#define u_shadow_braw_2 u_shadow_raw_2
+#define SHADOW_BACK_2 0
+#endif
 #endif
 #if SHADOW_SLOTS > 3
 uniform sampler2DShadow u_shadow_cmp_3;
@@ -174,6 +200,14 @@ uniform sampler2D u_shadow_bounds_3;
 #else
 #define u_shadow_bounds_3 u_shadow_raw_3
 #define SHADOW_BOUNDS_3 0
+#endif
+#if SHADOW_BACK_3
+uniform sampler2DShadow u_shadow_bcmp_3;
+uniform sampler2D u_shadow_braw_3;
+#else
+#define u_shadow_bcmp_3 u_shadow_cmp_3
+#define u_shadow_braw_3 u_shadow_raw_3
+#define SHADOW_BACK_3 0
 #endif
 #endif
 
@@ -255,6 +289,14 @@ float linear_depth(int k, float d) {
     if (u_shadow_light[k].w < 0.5) return sz.z + d * (sz.w - sz.z);      // orthographic
     float ndc = d * 2.0 - 1.0;
     return 2.0 * sz.z * sz.w / (sz.w + sz.z - ndc * (sz.w - sz.z));   // perspective
+}
+
+// the buffer depth of linear depth z (linear_depth's inverse)
+float buffer_depth(int k, float z) {
+    vec4 sz = u_shadow_size[k];
+    if (u_shadow_light[k].w < 0.5) return (z - sz.z) / (sz.w - sz.z);
+    float ndc = (sz.w + sz.z) / (sz.w - sz.z) - 2.0 * sz.w * sz.z / ((sz.w - sz.z) * z);
+    return ndc * 0.5 + 0.5;
 }
 
 // d(linear_depth) / d(buffer depth) at linear depth zr
@@ -473,7 +515,7 @@ float bounds_decide(sampler2D b, sampler2DShadow cmp, int k, ShadowCoord sc, flo
 }
 
 float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int taps,
-                 float jitter, bool fixed_radius, float solid) {
+                 float jitter, bool fixed_radius, float solid, bool sliced, float slice) {
     vec2 texel = 1.0 / vec2(textureSize(cmp, 0));
     float a = 6.2831853 * shadow_noise() * jitter;
     float j = mix(0.5, shadow_noise2(), jitter);
@@ -509,7 +551,11 @@ float shadow_pcf(sampler2DShadow cmp, ShadowCoord sc, float radius_texels, int t
         // The taps past the share `solid` lie on the rim (pcss_kernel).
         float rho = sqrt(min((float(t) + j) / (float(n) * solid), 1.0));
         vec2 uv = depth_tap(sc.uv + dir * (rho * radius_texels) * texel, sc.tile, texel);
-        sum += texture(cmp, vec3(uv, sc.depth + dot(sc.grad, uv - sc.uv)));
+        float lit = texture(cmp, vec3(uv, sc.depth + dot(sc.grad, uv - sc.uv)));
+        // sliced: only the texels at `slice` or deeper block (shadow_pcss, step 4):
+        // lit below `slice` or at the receiver's depth and beyond
+        if (sliced) lit = 1.0 - max(texture(cmp, vec3(uv, slice)) - lit, 0.0);
+        sum += lit;
         dir = GOLDEN_TURN * dir;
     }
     return sum / float(max(n, 1));
@@ -549,6 +595,12 @@ vec2 pcss_kernel(float t) {
                 max(mix(PCSS_SOLID[i], PCSS_SOLID[i + 1], f), 1e-3));
 }
 
+// where the slice of shadow_pcss's step 4 begins, from the blocker found (0) to
+// the back face behind it (1): measured on the soft family and a family of
+// floating slabs, 0.5 / 0.6 / 0.7: the worst bleed of the slabs 0.007 / 0.002 /
+// 0.002, the soft family's worst grain 0.021 / 0.022 / 0.023 (a spot over a
+// resting torus); 1 is no slice (bleed 0.052 as without it)
+#define BACK_SLICE 0.6
 // blocker-search passes at most (shadow_pcss)
 #ifndef SEARCH_PASSES
 #define SEARCH_PASSES 3
@@ -557,7 +609,8 @@ vec2 pcss_kernel(float t) {
 // orthographic: tan(angle / 2) in world units per unit depth, divided by the
 // view width (uv per world unit); perspective: light radius / view width at unit
 // distance (uv * distance per world unit).
-float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bounds, int k,
+float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bounds,
+                  sampler2DShadow bcmp, sampler2D braw, int has_back, int k,
                   ShadowCoord sc, int taps) {
     vec2 texel = 1.0 / vec2(textureSize(cmp, 0));
     bool persp = u_shadow_light[k].w > 0.5;
@@ -589,6 +642,7 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
     float ratio = search / rmin;
     float a0 = 6.2831853 * shadow_noise();
     float zb = 0.0;   // the farthest counted blocker's linear depth; 0: none
+    vec2 uvb = sc.uv;  // the farthest counted blocker's texel
     float grow = pow(ratio, 1.0 / float(taps));   // radius ratio of successive taps
     // Up to SEARCH_PASSES passes of taps, the later ones only where the earlier
     // found no blocker though the bounds could not rule one out: the outer
@@ -612,7 +666,9 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
             float zt = linear_depth(k, d);
             // an ideal (zero-size) light: a hard shadow
             float cone = max(light_cone(k, zr, zt, sc.tile), 1.5 * texel.x);
-            if (d < sc.depth + dot(sc.grad, uv - sc.uv) && rho <= cone) {
+            float dr = sc.depth + dot(sc.grad, uv - sc.uv);
+            if (d < dr && rho <= cone) {
+                if (zt > zb) uvb = uv;
                 zb = max(zb, zt);
             }
             rho = even ? search * sqrt((float(t) + 1.5 + f) / float(taps)) : rho * grow;
@@ -628,14 +684,49 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
     float px = g_filter_world / g_pixel_world;   // the kernel's radius in pixels
     float blur = pcss_blur(px) * g_pixel_rms * g_pixel_rms;   // world units^2
     vec2 shape = pcss_kernel(sqrt(blur) / max(g_filter_world, 1e-30));
-    return shadow_pcf(cmp, sc, radius * shape.x, taps, tap_jitter(g_filter_world), false,
-                      shape.y);
+    float v = shadow_pcf(cmp, sc, radius * shape.x, taps, tap_jitter(g_filter_world), false,
+                         shape.y, false, 0.0);
+    // 4. the caster's far part (SHADOW_BACK_k: a second buffer of the casters' back
+    // faces). One depth layer holds a thick caster's near side only: a box's top
+    // where the light sees it, not the lower edge, which casts the inner edge of
+    // the penumbra where the light's disc reaches past the box's side (the light's
+    // centre over the box, its rim beyond it). PCSS of the top alone puts the
+    // umbra's edge too far in, and lights part of the umbra (the soft family's
+    // floating box under a point light: 2 % of its umbra above 0.2; a family of
+    // slabs: up to 5 %). The part of the caster deeper than a depth zs (from the
+    // light) hides no more of the light than the whole caster: its visibility,
+    // PCSS of a blocker at zs over the back faces deeper than zs, bounds P's from
+    // above, and the result is the smaller of the two. zs is BACK_SLICE of the
+    // way from the blocker found to the back face behind it. Only where the whole
+    // caster's result is below 0.6 and the slice's kernel is narrower (where the
+    // slice changes nothing else, measured: pixel-identical on the slabs with
+    // the limit at 1), in a loop no pixel of a block entering skips.
+    if (has_back == 1) {
+        float db = textureLod(braw, uvb, 0.0).r;
+        float zbb = db < sc.depth + dot(sc.grad, uvb - sc.uv) ? linear_depth(k, db) : 0.0;
+        float zs = zbb > zb ? mix(zb, zbb, BACK_SLICE) : zb;
+        float rs = max(light_cone(k, zr, zs, sc.tile) / texel.x, 0.5);
+        int reach = g_reach;
+        g_reach = zbb > zb && rs < radius * 0.9 && v < 0.6 ? reach : 0;
+        float fw = g_filter_world;
+        g_filter_world = rs * u_shadow_texel[k] * (persp ? zr : 1.0);
+        float pxs = g_filter_world / g_pixel_world;
+        float blurs = pcss_blur(pxs) * g_pixel_rms * g_pixel_rms;
+        vec2 shs = pcss_kernel(sqrt(blurs) / max(g_filter_world, 1e-30));
+        float vs = shadow_pcf(bcmp, sc, rs * shs.x, taps, tap_jitter(g_filter_world), false,
+                              shs.y, true, buffer_depth(k, zs));
+        if (g_reach == 1) v = min(v, vs);
+        g_reach = reach;
+        g_filter_world = fw;
+    }
+    return v;
 }
 
 #include "shadows/moments.glsl"
 
 float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, samplerCube mcube,
-                    sampler2D bnd, int has_bounds, int k, int kind, int cube, int i, vec3 P,
+                    sampler2D bnd, int has_bounds, sampler2DShadow bcmp, sampler2D braw,
+                    int has_back, int k, int kind, int cube, int i, vec3 P,
                     vec3 N) {
     // Where light i cannot reach P, no lookup: behind the surface's plane (the
     // geometric normal: the light is behind the surface, visibility 0) or outside
@@ -661,8 +752,10 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, samplerCu
     }
     float f = kind == FILTER_HARD ? texture(cmp, vec3(sc.uv, sc.depth))
             : kind == FILTER_PCF ? shadow_pcf(cmp, sc, u_shadow_size[k].x, taps,
-                                              tap_jitter(g_filter_world), true, 1.0)
-            : kind == FILTER_PCSS ? shadow_pcss(cmp, raw, bnd, has_bounds, k, sc, taps)
+                                              tap_jitter(g_filter_world), true, 1.0, false,
+                                              0.0)
+            : kind == FILTER_PCSS ? shadow_pcss(cmp, raw, bnd, has_bounds, bcmp, braw, has_back, k, sc,
+                                                taps)
             : shadow_moments(mom, mcube, bnd, cmp, has_bounds, k, kind, cube, sc);
     if (run == 1) v = sc.depth >= 1.0 ? 1.0 : f;   // beyond the light's far plane: unshadowed
     return v;
@@ -673,7 +766,8 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, samplerCu
 // does not, else the lookup. soft, like kind, is a literal constant per slot, so
 // the branches fold at compile time.
 float shadow_slot(sampler2DShadow cmp, sampler2D raw, sampler2D mom, samplerCube mcube,
-                  sampler2D bnd, int has_bounds, int k, int kind, int cube, int soft, int i,
+                  sampler2D bnd, int has_bounds, sampler2DShadow bcmp, sampler2D braw,
+                  int has_back, int k, int kind, int cube, int soft, int i,
                   vec3 P, vec3 N) {
 #ifdef READ_SOFT_VIS
     if (soft >= 0) return texelFetch(u_soft_vis, ivec2(gl_FragCoord.xy), 0)[soft];
@@ -681,7 +775,8 @@ float shadow_slot(sampler2DShadow cmp, sampler2D raw, sampler2D mom, samplerCube
 #ifdef SOFT_VIS_OUTPUT
     if (soft < 0) return 1.0;
 #endif
-    return shadow_lookup(cmp, raw, mom, mcube, bnd, has_bounds, k, kind, cube, i, P, N);
+    return shadow_lookup(cmp, raw, mom, mcube, bnd, has_bounds, bcmp, braw, has_back, k, kind,
+                         cube, i, P, N);
 }
 
 // Every slot's visibility, handed to slot_result(i, v, pixel, stochastic) (shadows.glsl)
@@ -694,7 +789,7 @@ void slot_result(int i, float v, float pixel, bool stochastic);
 
 // slot k's lookup handed to slot_result: one literal slot (## pastes k into the
 // slot's sampler and define names)
-#define SHADOW_MAP_SLOT(k) g_filter_world = 0.0; slot_result(SHADOW_LIGHT_##k, shadow_slot(u_shadow_cmp_##k, u_shadow_raw_##k, u_shadow_moments_##k, u_shadow_mcube_##k, u_shadow_bounds_##k, SHADOW_BOUNDS_##k, k, SHADOW_FILTER_##k, SHADOW_CUBE_##k, SHADOW_SOFT_##k, SHADOW_LIGHT_##k, P, N), pixel, STOCHASTIC(SHADOW_FILTER_##k));
+#define SHADOW_MAP_SLOT(k) g_filter_world = 0.0; slot_result(SHADOW_LIGHT_##k, shadow_slot(u_shadow_cmp_##k, u_shadow_raw_##k, u_shadow_moments_##k, u_shadow_mcube_##k, u_shadow_bounds_##k, SHADOW_BOUNDS_##k, u_shadow_bcmp_##k, u_shadow_braw_##k, SHADOW_BACK_##k, k, SHADOW_FILTER_##k, SHADOW_CUBE_##k, SHADOW_SOFT_##k, SHADOW_LIGHT_##k, P, N), pixel, STOCHASTIC(SHADOW_FILTER_##k));
 
 void shadow_map_slots(vec3 P, vec3 N, float pixel) {
     g_pixel_world = pixel;

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 from ...core.frame import set_uniform
 from ...core.state import PassState
+from ...core.units import PASS_UNITS
 
 
 @dataclass
@@ -81,7 +82,7 @@ def build(renderer, depth_texture) -> DepthBounds:
                 made.append(fbo)
                 fbo.use()
                 state.apply(ctx)
-                set_uniform(prog, "u_source", units.bind(src, "bounds_source"))
+                set_uniform(prog, "u_source", units.bind(src, PASS_UNITS[0]))
                 renderer.fullscreen(prog)
             fbo.read_into(buf, components=2, dtype="f4")
             tex.write(buf, level=level)

@@ -124,6 +124,53 @@ def soft_family(n: int = 20, seed: int = 0, width: int = 192, height: int = 144,
     return out
 
 
+def slab_family(n: int = 12, seed: int = 0, width: int = 160, height: int = 120,
+                shadow: dict | None = None) -> list[FamilyScene]:  # fmt: skip
+    """``n`` scenes of a thick caster floating under a large, high light: a box of
+    side 0.6-1.0 lifted 0.5-1.2 above the ground, turned about the vertical, a
+    point or spot light (in turn) of radius 0.5-0.8 at 60-80 degrees of elevation,
+    3-4.5 away. Where the light's centre is over the box and its rim beyond a
+    side, that side's lower edge, which a depth buffer of the near faces does not
+    hold, casts the inner edge of the penumbra: the case a single depth layer
+    gets wrong (part of the umbra lit). The light's shadow is ``shadow`` (technique
+    "map")."""
+    from ...scene_file import scene_from_dict
+
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(n):
+        size = rng.uniform(0.6, 1.0)
+        lift = rng.uniform(0.5, 1.2)
+        centre = np.array([0.0, lift + size / 2, 0.0])
+        az = rng.uniform(0, 2 * math.pi)
+        el = math.radians(rng.uniform(60, 80))
+        towards = np.array([math.cos(el) * math.cos(az), math.sin(el), math.cos(el) * math.sin(az)])
+        kind = ("point", "spot")[k % 2]
+        light: dict = {"type": kind, "position": list(centre + towards * rng.uniform(3.0, 4.5)),
+                       "radius": float(rng.uniform(0.5, 0.8)), "intensity": 1.0,
+                       "shadow": {"technique": "map", "size": 2048, **(shadow or {})}}  # fmt: skip
+        if kind == "spot":
+            light.update(target=list(centre * [1, 0, 1]), inner=50.0, outer=60.0)
+        look = -towards * np.array([1, 0, 1]) * lift
+        cam_az = az + math.pi + rng.uniform(-0.8, 0.8)
+        cam = look + 4.5 * np.array(
+            [math.cos(0.9) * math.cos(cam_az), math.sin(0.9), math.cos(0.9) * math.sin(cam_az)]
+        )
+        data = {
+            "render": {"width": width, "height": height, "samples": 1},
+            "camera": {"position": list(cam), "target": list(look), "fov": 50.0},
+            "lights": [{"type": "ambient", "intensity": 0.2}, light],
+            "objects": [
+                {"name": "ground", "mesh": "plane", "size": 30.0},
+                {"name": "caster", "mesh": "cube", "size": float(size),
+                 "rotation": [0.0, float(rng.uniform(0, 90)), 0.0], "position": list(centre)},
+            ],
+        }  # fmt: skip
+        s = scene_from_dict(data, source=f"<slab family {seed}:{k}>")
+        out.append(FamilyScene(f"slab{k:02d}-{kind}", s, 1, kind, "floating"))
+    return out
+
+
 def box5(a: np.ndarray) -> np.ndarray:
     """5 x 5 box filter (edges replicated)."""
     p = np.pad(np.asarray(a, dtype=np.float64), 2, mode="edge")

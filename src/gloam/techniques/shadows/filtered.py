@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 from ...core.frame import set_uniform
 from ...core.state import PassState
+from ...core.units import PASS_UNITS
 
 #: lights filtered per frame (one channel of an RGBA target each)
 MAX_FILTERED = 4
@@ -130,13 +131,13 @@ class SoftFilter:
         set_uniform(prog, "u_ortho", frame.camera.type == "orthographic")
         set_uniform(prog, "u_size", (float(w), float(h)))
         set_uniform(prog, "u_sigma", (SIGMA_SCALE * RADIUS_RANGE, SIGMA_MAX))
-        set_uniform(prog, "u_radius", units.bind(t.radius, "soft_radius"))
-        set_uniform(prog, "u_geom", units.bind(t.geom, "soft_geom"))
+        set_uniform(prog, "u_radius", units.bind(t.radius, PASS_UNITS[0]))
+        set_uniform(prog, "u_geom", units.bind(t.geom, PASS_UNITS[1]))
         state = PassState((0, 0, w, h), depth_test=False, depth_write=False)
         for src, dst, axis in ((t.vis, t.tmp, (1, 0)), (t.tmp_tex, t.out, (0, 1))):
             dst.use()
             state.apply(ctx)
-            set_uniform(prog, "u_vis", units.bind(src, "soft_src"))
+            set_uniform(prog, "u_vis", units.bind(src, PASS_UNITS[2]))
             set_uniform(prog, "u_axis", axis)
             self.r.fullscreen(prog)
         self.r.stats["soft_filter_passes"] += 1

@@ -409,9 +409,11 @@ class ShadowMap:
     extra: list = field(default_factory=list)
     moments: object = None  # a MomentMap for filters vsm, evsm, msm
     bounds: object = None  # a DepthBounds for the soft filters with a light size
+    #: PCSS with a light size: the casters' back faces' depths, (texture, cmp, raw)
+    back: tuple | None = None
 
     def release(self) -> None:
-        for r in (self.cmp, self.raw, self.fbo, self.texture, *self.extra):
+        for r in (self.cmp, self.raw, self.fbo, self.texture, *self.extra, *(self.back or ())):
             r.release()
         for x in (self.moments, self.bounds):
             if x is not None:
@@ -483,13 +485,35 @@ class ShadowMaps:
         return out
 
     def _render(self, frame, light, key, casters: list[Drawn], receivers) -> ShadowMap:
-        ctx = self.r.ctx
         sh = light.shadow
         caster_bounds = [d.bounds for d in casters]
         floors: list = []
         fit = fit_bounds(light, casters, caster_bounds, floors)
         floor = floors[0] if len(floors) == 1 and light.type != "directional" else None
         fr = light_frustum(light, sh.size, fit, receivers, floor)
+        tex, cmp, raw, fbo = self._depth_pass(frame, fr, sh.cull, sh.slope_bias)
+        self.r.stats["shadow_passes"] += 1
+        m = ShadowMap(key, fr, tex, fbo, cmp, raw, sh)
+        if fr.light_size > 0 and sh.filter == "pcss":
+            # the casters' far sides: PCSS's second layer (shadow_map.glsl, shadow_pcss)
+            btex, bcmp, braw, bfbo = self._depth_pass(frame, fr, "front", sh.slope_bias)
+            fbo.use()
+            bfbo.release()
+            m.back = (btex, bcmp, braw)
+        if sh.filter in MOMENT_FILTERS:
+            from .moments import build
+
+            m.moments = build(self.r, tex, fr, sh)
+        if fr.light_size > 0 and (sh.filter == "pcss" or sh.filter in MOMENT_FILTERS):
+            from . import bounds
+
+            m.bounds = bounds.build(self.r, tex)
+        return m
+
+    def _depth_pass(self, frame, fr: LightFrustum, cull: str, slope_bias: float):
+        """The casters' depths in every view of ``fr``, faces culled by ``cull``:
+        (texture, comparing sampler, raw sampler, framebuffer)."""
+        ctx = self.r.ctx
         tex = ctx.depth_texture(fr.atlas)
         fbo = ctx.framebuffer(depth_attachment=tex)
         cmp = ctx.sampler(texture=tex, compare_func="<=", repeat_x=False, repeat_y=False)
@@ -505,24 +529,14 @@ class ShadowMaps:
         prog = self.r.programs.get("core/depth.vert", "core/depth.frag")
         fbo.use()
         fbo.clear(depth=1.0)  # the lecture: initialize each element to 1.0
-        offset = (sh.slope_bias, 1.0 if sh.slope_bias > 0 else 0.0)
+        offset = (slope_bias, 1.0 if slope_bias > 0 else 0.0)
         for v in fr.views:
-            state = PassState(v.viewport, cull=sh.cull, polygon_offset=offset, scissor=v.viewport)
+            state = PassState(v.viewport, cull=cull, polygon_offset=offset, scissor=v.viewport)
             set_uniform(prog, "u_view", v.view)
             set_uniform(prog, "u_proj", v.proj)
             frame.draw_batches(prog, state, casters_only=True)
         PassState(v.viewport).apply(ctx)  # offset and scissor off again
-        self.r.stats["shadow_passes"] += 1
-        m = ShadowMap(key, fr, tex, fbo, cmp, raw, sh)
-        if sh.filter in MOMENT_FILTERS:
-            from .moments import build
-
-            m.moments = build(self.r, tex, fr, sh)
-        if fr.light_size > 0 and (sh.filter == "pcss" or sh.filter in MOMENT_FILTERS):
-            from . import bounds
-
-            m.bounds = bounds.build(self.r, tex)
-        return m
+        return tex, cmp, raw, fbo
 
     def uniforms(self, slots: list[tuple[int, ShadowMap]], units) -> dict[str, object]:
         """Uniform values for shadows/shadow_map.glsl; each slot's two samplers bound
@@ -544,6 +558,9 @@ class ShadowMaps:
                 mats[CUBE_VIEWS * k + f] = (v.proj @ v.view).T
             u[f"u_shadow_cmp_{k}"] = units.bind(m.cmp, f"shadow_cmp_{k}")
             u[f"u_shadow_raw_{k}"] = units.bind(m.raw, f"shadow_raw_{k}")
+            if m.back is not None:
+                u[f"u_shadow_bcmp_{k}"] = units.bind(m.back[1], f"shadow_bcmp_{k}")
+                u[f"u_shadow_braw_{k}"] = units.bind(m.back[2], f"shadow_braw_{k}")
             if m.bounds is not None:
                 u[f"u_shadow_bounds_{k}"] = units.bind(m.bounds.texture, f"shadow_bounds_{k}")
             mm = m.moments
@@ -580,4 +597,5 @@ class ShadowMaps:
             d[f"SHADOW_FILTER_{k}"] = FILTERS["hard" if capture and f in ("pcf", "pcss") else f]
             d[f"SHADOW_CUBE_{k}"] = int(len(m.frustum.views) == CUBE_VIEWS)
             d[f"SHADOW_BOUNDS_{k}"] = int(m.bounds is not None)
+            d[f"SHADOW_BACK_{k}"] = int(m.back is not None and not capture)
         return d

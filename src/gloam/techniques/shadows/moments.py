@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from ...constants import ShadowFilter
 from ...core.frame import set_uniform
 from ...core.state import PassState
+from ...core.units import PASS_UNITS
 
 #: moment texels per tile side at most: 2048 (64 MB RGBA32F), 1024 for a point
 #: light's six tiles (96 MB)
@@ -94,7 +95,7 @@ def build(renderer, depth_texture, frustum, shadow) -> MomentMap:
     fbo.use()
     state.apply(ctx)
     depth_texture.compare_func = ""
-    set_uniform(prog, "u_depth", units.bind(depth_texture, "moments_source"))
+    set_uniform(prog, "u_depth", units.bind(depth_texture, PASS_UNITS[0]))
     set_uniform(prog, "u_tiles", tuple(map(float, tiles)))
     set_uniform(prog, "u_ratio", float(size) / m)
     set_uniform(prog, "u_range", (float(frustum.near), float(frustum.far),
@@ -111,7 +112,7 @@ def build(renderer, depth_texture, frustum, shadow) -> MomentMap:
         for src, dst, direction in ((tex, sfbo, (1.0, 0.0)), (scratch, fbo, (0.0, 1.0))):
             dst.use()
             state.apply(ctx)
-            set_uniform(blur, "u_source", units.bind(src, "moments_source"))
+            set_uniform(blur, "u_source", units.bind(src, PASS_UNITS[0]))
             set_uniform(blur, "u_direction", direction)
             renderer.fullscreen(blur)
     # 3. mipmaps: the box-filtered levels the soft lookups read; a point light's
