@@ -97,10 +97,11 @@ def test_every_moment_filter_meets_the_targets(family_results):
         assert 0.6 <= min(m["area"] for m in rows), f
         assert max(m["area"] for m in rows) <= 1.6, f
         assert max(m["bleed"] for m in rows) <= 0.02, f
-        # grain, vsm / evsm / msm: 0.020 / 0.022 / 0.020 measured (the penumbra one
+        # grain, vsm / evsm / msm: 0.020 / 0.020 / 0.020 measured (the penumbra one
         # or two pixels wide of a sun over a pole); the visibility's four reads on
-        # the axes gave 0.023 / 0.026 / 0.023
-        assert max(m["grain"] for m in rows) <= 0.0215 + 0.002 * (f == "evsm"), f
+        # the axes gave 0.023 / 0.026 / 0.023, evsm with both warps' bounds cut
+        # alike (EVSM_POSITIVE_CUT 1) 0.022
+        assert max(m["grain"] for m in rows) <= 0.0215, f
 
 
 @pytest.fixture(scope="module")

@@ -169,7 +169,14 @@ def test_xdotool_reload_and_a_broken_edit(display, tmp_path):
     try:
         key("p", 0)
         scene.write_text(text.replace("intensity = 30", "intensity = 30\ncolor = [1.0, 0.2, 0.2]"))
-        time.sleep(1.5)
+        # the viewer says when it has reloaded (a fixed wait lost the race on a
+        # loaded machine: the second screenshot was taken before the reload)
+        deadline = time.time() + 30
+        while "gloam view: reloaded" not in (tmp_path / "stderr.txt").read_text():
+            assert time.time() < deadline, "no reload"
+            assert proc.poll() is None, "the viewer quit"
+            time.sleep(0.1)
+        time.sleep(0.3)  # the reloaded scene's frame
         key("p", 1)
         scene.write_text(text.replace("[camera]", "[camera\n"))  # broken TOML
         time.sleep(1.5)

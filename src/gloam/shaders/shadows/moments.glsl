@@ -119,6 +119,15 @@ float msm_blockers(vec4 b, float z, out float zb) {
     return 1.0 - min(wb, 1.0);
 }
 
+// EVSM: the positive warp's bound, the tighter of the two (its exponent is the
+// larger), takes this share of the bleeding cut, the negative's all of it. A cut
+// darkens the inner penumbra; the bleeding where shadows overlap is the negative
+// warp's. Measured on the soft-shadow family (1024-ray reference), worst grain /
+// bleed / pen_mae with the positive's share 1, 0.9, 0.8, 0.7: 0.0205 / 0.015 /
+// 0.040, 0.0195 / 0.016 / 0.041, 0.0186 / 0.017 / 0.043, 0.0186 / 0.017 / 0.044
+// (directional lights' narrow penumbrae gain most: a sun over a pole 0.0205 ->
+// 0.0186; wide ones under point lights lose a little: 0.040 -> 0.043)
+#define EVSM_POSITIVE_CUT 0.8
 float moments_visibility(vec4 m, int kind, float z, float bleeding) {
     float v;
     if (kind == FILTER_EVSM) {
@@ -127,7 +136,9 @@ float moments_visibility(vec4 m, int kind, float z, float bleeding) {
         float neg = -exp(-float(EVSM_NEGATIVE) * w);
         float dp = float(EVSM_POSITIVE) * pos;
         float dn = float(EVSM_NEGATIVE) * neg;
-        v = min(chebyshev(m.xy, pos, 1e-8 * dp * dp), chebyshev(m.zw, neg, 1e-8 * dn * dn));
+        // each warp's bound cut as it bleeds (EVSM_POSITIVE_CUT)
+        return min(reduce_bleeding(chebyshev(m.xy, pos, 1e-8 * dp * dp), EVSM_POSITIVE_CUT * bleeding),
+                   reduce_bleeding(chebyshev(m.zw, neg, 1e-8 * dn * dn), bleeding));
     } else if (kind == FILTER_MSM) {
         v = 1.0 - clamp(msm_intensity(m, z), 0.0, 1.0);
     } else {
