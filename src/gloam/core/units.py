@@ -18,9 +18,9 @@ from ..errors import GloamError
 #: names for the textures of a pass that binds every texture it reads right before
 #: its draw and reads nothing bound earlier (FXAA, the screen-space shadow filter,
 #: a shadow buffer's prefilter and bounds): such passes share these units instead
-#: of each taking its own, which the camera pass's samplers (four shadow slots of
-#: up to five each, environment, fog, materials) need, since a renderer never frees
-#: a name. Textures only: a sampler object bound to a unit (moderngl's
+#: of each taking its own, so that one frame's names fit the GL's units beside the
+#: camera pass's samplers (four shadow slots of up to five each, environment, fog,
+#: materials). Textures only: a sampler object bound to a unit (moderngl's
 #: Sampler.use) stays bound there and overrides the filtering and comparison of
 #: any texture bound to it later, so a name holds either samplers or textures
 PASS_UNITS = ("pass_0", "pass_1", "pass_2")

@@ -693,14 +693,15 @@ float shadow_pcss(sampler2DShadow cmp, sampler2D raw, sampler2D bnd, int has_bou
     // centre over the box, its rim beyond it). PCSS of the top alone puts the
     // umbra's edge too far in, and lights part of the umbra (the soft family's
     // floating box under a point light: 2 % of its umbra above 0.2; a family of
-    // slabs: up to 5 %). The part of the caster deeper than a depth zs (from the
-    // light) hides no more of the light than the whole caster: its visibility,
-    // PCSS of a blocker at zs over the back faces deeper than zs, bounds P's from
-    // above, and the result is the smaller of the two. zs is BACK_SLICE of the
-    // way from the blocker found to the back face behind it. Only where the whole
-    // caster's result is below 0.6 and the slice's kernel is narrower (where the
-    // slice changes nothing else, measured: pixel-identical on the slabs with
-    // the limit at 1), in a loop no pixel of a block entering skips.
+    // slabs, family.slab_family: up to 12 %). The part of the caster deeper than
+    // a depth zs (from the light) hides no more of the light than the whole
+    // caster: its visibility, PCSS of a blocker at zs over the back faces deeper
+    // than zs, bounds P's from above, and the result is the smaller of the two.
+    // zs is BACK_SLICE of the way from the blocker found to the back face behind
+    // it (read at the blocker's texel). Only where the whole caster's result is
+    // below 0.6 (above it the slice changed nothing: the slabs were pixel-
+    // identical with the limit at 1) and the slice's kernel is narrower; its taps
+    // are a loop that a block of pixels skips when none of them needs it.
     if (has_back == 1) {
         float db = textureLod(braw, uvb, 0.0).r;
         float zbb = db < sc.depth + dot(sc.grad, uvb - sc.uv) ? linear_depth(k, db) : 0.0;
