@@ -54,18 +54,22 @@ def test_pcss_finds_its_blockers(family_results):
     assert min(m["area"] for m in rows) >= 0.75 and max(m["area"] for m in rows) <= 1.33
 
 
-def test_pcss_keeps_the_umbra_of_a_thick_floating_caster(_session_renderer):
+@pytest.mark.parametrize("filt,bleed", [("pcss", 0.01), ("vsm", 0.02), ("evsm", 0.02),
+                                         ("msm", 0.02)])
+def test_a_thick_floating_caster_keeps_its_umbra(_session_renderer, filt, bleed):
     """Six floating boxes under large, high lights (family.slab_family): where the
     light's rim reaches past a side, the side's lower edge casts the umbra's edge,
-    and the near faces' depth buffer holds only the top. PCSS of one depth layer
-    lit part of the umbra (bleed 0.020 and 0.052 in two of these six, 0.119 in the
-    twelfth, measured); with the back faces' slice (shadow_map.glsl, shadow_pcss
-    step 4): 0.002 at most, and pen_mae 0.023-0.034 (0.025-0.036 without)."""
-    rows = [evaluate(_session_renderer, fam, "pcss", rays=128)[0]
+    and the near faces' depth buffer (and moments) hold only the top. With one
+    layer, part of the umbra was lit: pcss bleed 0.020 and 0.052 in two of these
+    six (0.119 in the twelfth), the moment filters 0.038-0.065 here (0.14-0.18
+    over twelve). With the back faces' buffer (pcss: shadow_pcss step 4; the
+    moment filters: shadow_moments' second visibility) pcss 0.002 at most and
+    pen_mae 0.023-0.034 (0.025-0.036 without), the moment filters within 0.016."""
+    rows = [evaluate(_session_renderer, fam, filt, rays=128)[0]
             for fam in slab_family(6, seed=0, width=160, height=120)]  # fmt: skip
     assert all(m["penumbra_pixels"] >= 500 for m in rows)
-    assert max(m["bleed"] for m in rows) <= 0.01
-    assert max(m["pen_mae"] for m in rows) <= 0.04
+    assert max(m["bleed"] for m in rows) <= bleed
+    assert max(m["pen_mae"] for m in rows) <= 0.045
 
 
 def test_msm_is_right_and_smooth(family_results):

@@ -221,8 +221,17 @@ vec4 moment_read(sampler2D mom, samplerCube mcube, int cube, vec2 uv, vec4 tile,
     return textureLod(mom, clamp_tile(uv, tile, texel * exp2(lod)), lod);
 }
 
+// where the second visibility of shadow_moments takes its blocker: this share of
+// the way from the blockers' estimate to the back face at P's texel. Measured
+// (soft family, 1024 rays / twelve floating slabs, 128 rays), worst grain and
+// slab bleed at 0.3, 0.35, 0.4: evsm 0.0189 / 0.032, 0.0196 / 0.016, 0.0206 /
+// -; msm 0.0182 / 0.032, 0.0184 / 0.016, 0.0192 / 0.008; vsm 0.0177 / 0.040,
+// 0.0186 / 0.016, 0.0195 / -; without it 0.0186, 0.0180, 0.0176 and slab bleed
+// 0.143, 0.159, 0.175
+#define MOMENT_BACK_SHARE 0.35
 float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DShadow cmp,
-                     int has_bounds, int k, int kind, int cube, ShadowCoord sc) {
+                     int has_bounds, sampler2D braw, int has_back, int k, int kind, int cube,
+                     ShadowCoord sc) {
     vec4 mp = u_shadow_moment[k];
     // a moment texel in atlas uv (a cube face's texels over the atlas's 3 x 2 tiles)
     vec2 texel = cube == 1 ? 1.0 / (vec2(textureSize(mcube, 0)) * vec2(3.0, 2.0))
@@ -317,6 +326,45 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
         o = RING_TURN * o;
     }
     m /= float(max(visibility, 1));
-    if (kind == FILTER_MSM) z -= receiver_spread(k, sc, zr, sec, lod, texel.x, mp.y);
-    return v >= 0.0 ? v : moments_visibility(m, kind, z, mp.x);
+    float zq = kind == FILTER_MSM ? z - receiver_spread(k, sc, zr, sec, lod, texel.x, mp.y) : z;
+    if (v >= 0.0) return v;
+    float vf = moments_visibility(m, kind, zq, mp.x);
+    //   A thick caster's far side (SHADOW_BACK_k: the casters' back faces' depth
+    // buffer). The moments hold its near side: of a box floating under a large
+    // light, the top, not the lower edge that casts the umbra's inner edge where
+    // the light's rim reaches past a side, and the kernel sized by the top lit
+    // part of the umbra (twelve floating slabs: 0.14-0.18 of the umbra above 0.2;
+    // the soft family's floating box 0.016-0.018). Where the back face at P's own
+    // texel lies between the blockers and P, the visibility is read a second time
+    // with the kernel of a blocker MOMENT_BACK_SHARE of the way to it, and P takes
+    // the smaller: five more reads, only where the first is below 0.6 (a loop a
+    // block of pixels skips when none needs it). The moments cannot slice off the
+    // caster's near part as PCSS's step 4 does (shadow_map.glsl), so the share is
+    // small: a larger one darkens the inner penumbrae of resting curved casters.
+    float zbb = z;
+    if (has_back == 1) {
+        float db = textureLod(braw, sc.uv, 0.0).r;
+        if (db < sc.depth) zbb = moment_depth(k, linear_depth(k, db) * sec);
+    }
+    float zs = mix(zb, zbb, MOMENT_BACK_SHARE);
+    float ws = light_cone(k, zr, moment_linear(k, zs) / sec, sc.tile);
+    float lods = clamp(log2(max(ws / texel.x, 1.0)), 0.0, top);
+    int second = (found && zbb > zb && zbb < z && lods < lod - 0.15 && vf < 0.6 ? RING_READS : 0) * RUNTIME_ONE;
+    float Rs = exp2(lods);
+    float sr2s = 0.09 * Rs * Rs;
+    float lvs = clamp(0.5 * log2(max(4.0 * (sr2s - mp.y * mp.y), 1.0)), 0.0, top);
+    float se2s = read_spread(lvs, mp.y);
+    float rings = sqrt(max(2.0 * (0.27 * Rs * Rs - se2s), 0.0)) * texel.x;
+    vec4 ms = vec4(0.0);
+    o = vec2(rings, 0.0);
+    for (int i = 0; i < second; ++i) {
+        ms += moment_read(mom, mcube, cube, sc.uv + o, sc.tile, texel, lvs);
+        o = RING_TURN * o;
+    }
+    if (second > 0) {
+        ms /= float(second);
+        float zqs = kind == FILTER_MSM ? z - receiver_spread(k, sc, zr, sec, lods, texel.x, mp.y) : z;
+        vf = min(vf, moments_visibility(ms, kind, zqs, mp.x));
+    }
+    return vf;
 }

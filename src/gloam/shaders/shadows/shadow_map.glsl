@@ -757,7 +757,7 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, samplerCu
                                               0.0)
             : kind == FILTER_PCSS ? shadow_pcss(cmp, raw, bnd, has_bounds, bcmp, braw, has_back, k, sc,
                                                 taps)
-            : shadow_moments(mom, mcube, bnd, cmp, has_bounds, k, kind, cube, sc);
+            : shadow_moments(mom, mcube, bnd, cmp, has_bounds, braw, has_back, k, kind, cube, sc);
     if (run == 1) v = sc.depth >= 1.0 ? 1.0 : f;   // beyond the light's far plane: unshadowed
     return v;
 }

@@ -494,7 +494,7 @@ class ShadowMaps:
         tex, cmp, raw, fbo = self._depth_pass(frame, fr, sh.cull, sh.slope_bias)
         self.r.stats["shadow_passes"] += 1
         m = ShadowMap(key, fr, tex, fbo, cmp, raw, sh)
-        if fr.light_size > 0 and sh.filter == "pcss":
+        if fr.light_size > 0 and (sh.filter == "pcss" or sh.filter in MOMENT_FILTERS):
             # the casters' far sides: PCSS's second layer (shadow_map.glsl, shadow_pcss)
             btex, bcmp, braw, bfbo = self._depth_pass(frame, fr, "front", sh.slope_bias)
             fbo.use()
