@@ -227,7 +227,8 @@ vec4 moment_read(sampler2D mom, samplerCube mcube, int cube, vec2 uv, vec4 tile,
 // slab bleed at 0.3, 0.35, 0.4: evsm 0.0189 / 0.032, 0.0196 / 0.016, 0.0206 /
 // -; msm 0.0182 / 0.032, 0.0184 / 0.016, 0.0192 / 0.008; vsm 0.0177 / 0.040,
 // 0.0186 / 0.016, 0.0195 / -; without it 0.0186, 0.0180, 0.0176 and slab bleed
-// 0.143, 0.159, 0.175
+// 0.143, 0.159, 0.175 (these without the fade of the second read; with it, at
+// 0.35: 0.0197, 0.0185, 0.0188, the slabs' bleed 0.016)
 #define MOMENT_BACK_SHARE 0.35
 float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DShadow cmp,
                      int has_bounds, sampler2D braw, int has_back, int k, int kind, int cube,
@@ -337,8 +338,8 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     // the soft family's floating box 0.016-0.018). Where the back face at P's own
     // texel lies between the blockers and P, the visibility is read a second time
     // with the kernel of a blocker MOMENT_BACK_SHARE of the way to it, and P takes
-    // the smaller: five more reads, only where the first is below 0.6 (a loop a
-    // block of pixels skips when none needs it). The moments cannot slice off the
+    // the smaller: five more reads, only where the first is between 0.02 and 0.6
+    // (a loop a block of pixels skips when none needs it). The moments cannot slice off the
     // caster's near part as PCSS's step 4 does (shadow_map.glsl), so the share is
     // small: a larger one darkens the inner penumbrae of resting curved casters.
     float zbb = z;
@@ -349,7 +350,7 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     float zs = mix(zb, zbb, MOMENT_BACK_SHARE);
     float ws = light_cone(k, zr, moment_linear(k, zs) / sec, sc.tile);
     float lods = clamp(log2(max(ws / texel.x, 1.0)), 0.0, top);
-    int second = (found && zbb > zb && zbb < z && lods < lod - 0.15 && vf < 0.6 ? RING_READS : 0) * RUNTIME_ONE;
+    int second = (found && zbb > zb && zbb < z && lods < lod - 0.15 && vf > 0.02 && vf < 0.6 ? RING_READS : 0) * RUNTIME_ONE;
     float Rs = exp2(lods);
     float sr2s = 0.09 * Rs * Rs;
     float lvs = clamp(0.5 * log2(max(4.0 * (sr2s - mp.y * mp.y), 1.0)), 0.0, top);
@@ -364,7 +365,9 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     if (second > 0) {
         ms /= float(second);
         float zqs = kind == FILTER_MSM ? z - receiver_spread(k, sc, zr, sec, lods, texel.x, mp.y) : z;
-        vf = min(vf, moments_visibility(ms, kind, zqs, mp.x));
+        // faded in from 0.02 to 0.05 and out from 0.5 to 0.6: no step where it starts
+        float w = clamp((vf - 0.02) / 0.03, 0.0, 1.0) * clamp((0.6 - vf) / 0.1, 0.0, 1.0);
+        vf = mix(vf, min(vf, moments_visibility(ms, kind, zqs, mp.x)), w);
     }
     return vf;
 }
