@@ -72,6 +72,34 @@ def test_a_thick_floating_caster_keeps_its_umbra(_session_renderer, filt, bleed)
     assert max(m["pen_mae"] for m in rows) <= 0.045
 
 
+def test_contact_shadows_keep_their_outer_edge(_session_renderer):
+    """Resting casters whose penumbrae thin to a pixel or two at the contact (the
+    full family's scenes 07, 16, 18: a spot over a torus, a spot over a resting
+    caster, a point light over a torus), at the benchmark's size. A slope-scaled
+    polygon offset in the shadow pass pushed the casters' silhouette texels (steep
+    in depth) behind the floor just beside the contact, so the outer edge of those
+    penumbrae read lit: grain 0.0226 / 0.0201 / 0.0227 against this 256-ray
+    reference with slope_bias 1.5, 0.0193 / 0.0183 / 0.0208 with pcss's default
+    of 0 (maps.SLOPE_BIAS; 0.0185 / 0.0173 / 0.0194 against 1024 rays). The
+    reference's own noise adds about 0.001 at 256 rays."""
+    fam = soft_family(20, seed=0, width=256, height=192)
+    for k in (7, 16, 18):
+        m = evaluate(_session_renderer, fam[k], "pcss", rays=256)[0]
+        assert m["penumbra_pixels"] >= 100, fam[k].name
+        assert m["grain"] <= 0.0215, (fam[k].name, m)
+        assert m["pen_mae"] <= 0.03, (fam[k].name, m)
+
+
+def test_slope_bias_defaults_per_filter_and_can_be_set():
+    from gloam.techniques.shadows.maps import slope_factor
+
+    for f in ("hard", "pcf", "pcss"):
+        assert slope_factor(gloam.scene.Shadow(filter=f)) == 0.0
+    for f in ("vsm", "evsm", "msm"):
+        assert slope_factor(gloam.scene.Shadow(filter=f)) == 1.5
+    assert slope_factor(gloam.scene.Shadow(filter="pcss", slope_bias=2.0)) == 2.0
+
+
 def test_msm_is_right_and_smooth(family_results):
     """Worst of six scenes, measured: pen_mae 0.037, area 0.94-1.10, grain 0.020
     (0.010-0.015 where penumbrae span several pixels), bleed 0 (with the

@@ -248,7 +248,14 @@ class Shadow(Model):
     bias: float = Field(
         0.0005, ge=0.0, le=1.0, description="constant depth bias (light depth 0..1)"
     )
-    slope_bias: float = Field(1.5, ge=0.0, le=100.0, description="polygon-offset slope factor")
+    slope_bias: float | None = Field(
+        None,
+        ge=0.0,
+        le=100.0,
+        description="polygon-offset slope factor in the shadow pass (default: 0 for hard, pcf "
+        "and pcss, whose normal offset and receiver plane keep acne off; 1.5 for vsm, evsm "
+        "and msm, whose filtered moments hold a sloped receiver's own depths)",
+    )
     normal_bias: float = Field(1.0, ge=0.0, le=100.0, description="normal offset, in texels")
     pcf_radius: float = Field(1.5, ge=0.0, le=64.0, description="PCF radius in texels")
     samples: int = Field(

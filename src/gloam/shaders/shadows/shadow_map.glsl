@@ -396,7 +396,12 @@ vec2 screen_plane(ShadowCoord sc) {
 
 ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized, int plane) {
     float n_len = length(N_unnormalized);
-    vec3 N = N_unnormalized / n_len;
+    // N is the front face's geometric normal; a double-sided surface seen from its
+    // back is offset to that side, the one the light must be on to light it (an
+    // offset into the surface read its own depth: acne, which a slope-scaled
+    // polygon offset in the shadow pass used to hide)
+    float side = gl_FrontFacing ? 1.0 : -1.0;
+    vec3 N = side * N_unnormalized / n_len;
     vec4 light = u_shadow_light[k];
     vec3 to_light = light.w > 0.5 ? light.xyz - P : light.xyz;
     float dist = light.w > 0.5 ? length(to_light) : 1.0;
@@ -410,7 +415,7 @@ ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized, int plane
         c = cube_ndc(k, P + N * offset - light.xyz, sc.tile);
     } else {
 #ifndef SHADOW_FROM_WORLD
-        c = v_shadow[k] + (offset / n_len) * v_shadow_n[k];
+        c = v_shadow[k] + (side * offset / n_len) * v_shadow_n[k];
 #endif
     }
     vec3 uvd = atlas_uvd(c, sc.tile);

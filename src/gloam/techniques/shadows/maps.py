@@ -40,6 +40,24 @@ CUBE_FACES = (
 )
 
 
+#: the shadow pass's polygon-offset slope factor where ``shadow.slope_bias`` is not
+#: set. hard, pcf, pcss: none. Their normal offset and receiver-plane depth keep acne
+#: off; a slope-scaled offset also pushes back a caster's silhouette texels (steep
+#: in depth), which loses the blockers of contact shadows where a caster nearly
+#: touches its receiver. On the soft family, pcss's worst grain went 0.022 -> 0.019
+#: (the resting torus's 1-pixel penumbrae, whose outer toe read lit). A family of
+#: grazing lights (3-45 degrees) kept the same false-dark share, 0.0004, at 0.
+#: vsm, evsm, msm: 1.5. Their filtered moments hold a sloped receiver's own depths
+#: over the kernel, and the offset keeps them behind it (evsm's worst grain rose
+#: 0.020 -> 0.022 at 0).
+SLOPE_BIAS = {"hard": 0.0, "pcf": 0.0, "pcss": 0.0, "vsm": 1.5, "evsm": 1.5, "msm": 1.5}
+
+
+def slope_factor(shadow) -> float:
+    """The polygon-offset slope factor of ``shadow``'s depth passes."""
+    return SLOPE_BIAS[shadow.filter] if shadow.slope_bias is None else shadow.slope_bias
+
+
 def _corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return np.array(
         [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
@@ -491,12 +509,12 @@ class ShadowMaps:
         fit = fit_bounds(light, casters, caster_bounds, floors)
         floor = floors[0] if len(floors) == 1 and light.type != "directional" else None
         fr = light_frustum(light, sh.size, fit, receivers, floor)
-        tex, cmp, raw, fbo = self._depth_pass(frame, fr, sh.cull, sh.slope_bias)
+        tex, cmp, raw, fbo = self._depth_pass(frame, fr, sh.cull, slope_factor(sh))
         self.r.stats["shadow_passes"] += 1
         m = ShadowMap(key, fr, tex, fbo, cmp, raw, sh)
         if fr.light_size > 0 and (sh.filter == "pcss" or sh.filter in MOMENT_FILTERS):
             # the casters' far sides: PCSS's second layer (shadow_map.glsl, shadow_pcss)
-            btex, bcmp, braw, bfbo = self._depth_pass(frame, fr, "front", sh.slope_bias)
+            btex, bcmp, braw, bfbo = self._depth_pass(frame, fr, "front", slope_factor(sh))
             fbo.use()
             bfbo.release()
             m.back = (btex, bcmp, braw)
