@@ -603,8 +603,9 @@ vec2 pcss_kernel(float t) {
 // where the slice of shadow_pcss's step 4 begins, from the blocker found (0) to
 // the back face behind it (1): measured on the soft family and a family of
 // floating slabs, 0.5 / 0.6 / 0.7: the worst bleed of the slabs 0.007 / 0.002 /
-// 0.002, the soft family's worst grain 0.021 / 0.022 / 0.023 (a spot over a
-// resting torus); 1 is no slice (bleed 0.052 as without it)
+// 0.002, the soft family's worst grain 0.019 at each (0.021 / 0.022 / 0.023 with
+// the slope-scaled polygon offset pcss no longer takes, maps.SLOPE_BIAS); 1 is no
+// slice (bleed 0.052 as without it)
 #define BACK_SLICE 0.6
 // blocker-search passes at most (shadow_pcss)
 #ifndef SEARCH_PASSES
