@@ -59,6 +59,19 @@ def test_hard_shadow_map_matches_ray_traced(renderer, light):
     assert m["missed_shadow_rate"] <= 0.03, m  # no visible peter-panning
 
 
+@pytest.mark.parametrize("light", [POINT, SUN], ids=["point", "directional"])
+def test_hard_is_the_lectures_binary_test(renderer, light):
+    """The lecture's shadow buffer: P is in shadow where the texel on its path is
+    nearer than P (d[i][j] < D), lit otherwise, so a hard shadow's visibility is 0
+    or 1 and nothing between (a bilinear compare, which blends four texels' tests,
+    gave 0 < V < 1 along every edge)."""
+    s = reference({**light, "shadow": {"filter": "hard", "size": 256}})
+    vis = renderer.render_aovs(s, ["visibility"])["visibility1"]
+    g = ground_mask(renderer, s)
+    assert (vis[g] < 0.5).mean() > 0.02  # there is a shadow
+    assert np.isin(vis[g], (0.0, 1.0)).all()
+
+
 def test_soft_shadows_pcss_against_ray_traced_estimate(renderer):
     from gloam.techniques.shadows.raytraced import visibility_from_renderer
 

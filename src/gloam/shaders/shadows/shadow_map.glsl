@@ -4,7 +4,7 @@
 //
 // Each shadowed light owns a slot k < SHADOW_SLOTS: one depth texture, bound
 // twice (u_shadow_cmp_k with hardware depth comparison, u_shadow_raw_k without,
-// for the PCSS blocker search), and for PCSS with a light size a second one of
+// for the hard test and the PCSS blocker search), and for PCSS with a light size a second one of
 // the casters' back faces (u_shadow_bcmp_k / u_shadow_braw_k, SHADOW_BACK_k 1:
 // shadow_pcss's step 4). Directional and spot lights use one view, whose
 // coordinate comes interpolated from the vertex stage (v_shadow[k],
@@ -757,7 +757,12 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, samplerCu
         float zr = u_shadow_light[k].w > 0.5 ? linear_depth(k, sc.z) : 1.0;
         g_filter_world = u_shadow_size[k].x * u_shadow_texel[k] * zr;
     }
-    float f = kind == FILTER_HARD ? texture(cmp, vec3(sc.uv, sc.depth))
+    // hard: the lecture's test, one texel d[i][j] against P's depth D (in shadow
+    // where d < D): a nearest fetch, 0 or 1. A bilinear compare (the comparing
+    // sampler's) blended four tests and cost a third more frame on llvmpipe
+    // (the reference scene: 1.63x -> 1.35x of no shadows); its softer stair
+    // steps are pcf's job.
+    float f = kind == FILTER_HARD ? step(sc.depth, textureLod(raw, sc.uv, 0.0).r)
             : kind == FILTER_PCF ? shadow_pcf(cmp, sc, u_shadow_size[k].x, taps,
                                               tap_jitter(g_filter_world), true, 1.0, false,
                                               0.0)

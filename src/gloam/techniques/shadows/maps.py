@@ -606,7 +606,7 @@ class ShadowMaps:
                 ) -> dict[str, object]:  # fmt: skip
         """Compile-time per slot: its filter and whether it is a point light's atlas.
         ``capture``: a view inside an environment capture, where the tap-loop
-        filters (pcf, pcss) look up as ``hard`` (one bilinear compare: a reflection
+        filters (pcf, pcss) look up as ``hard`` (one depth test: a reflection
         a few hundred pixels wide does not show the difference; the moment
         filters keep their four fetches)."""
         d: dict[str, object] = {"USE_SHADOW_MAPS": True, "SHADOW_SLOTS": len(slots)}
