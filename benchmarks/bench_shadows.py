@@ -2,14 +2,14 @@
 
 Median ms/frame (readback included) for planar shadows and the shadow buffer
 (cached) with each filter (pcf and pcss with and without their screen-space
-filter, ``denoise``), as a ratio
-to the same scene without shadows, for a point light at (-3, 4, -2) and a
-directional light travelling along (1, -2, 1); then the cost of one
+filter, ``denoise``), as a ratio to the same scene without shadows timed in the
+same round (the median and range over the rounds), for a point light at
+(-3, 4, -2) and a directional light travelling along (1, -2, 1); then the cost of one
 shadow-buffer render at 1024/2048/4096, the moment filters' prefilter (moments,
 Gaussian blur, mipmaps) and the soft filters' depth-bounds pyramid per buffer
 render.
 
-    .venv/bin/python benchmarks/bench_shadows.py [--frames 30]
+    .venv/bin/python benchmarks/bench_shadows.py [--frames 10] [--rounds 5]
 """
 
 from __future__ import annotations
@@ -67,14 +67,16 @@ def per_light_table(title: str, columns, cell) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--frames", type=int, default=30)
+    ap.add_argument("--frames", type=int, default=10, help="frames per timing (median)")
+    ap.add_argument("--rounds", type=int, default=5, help="rounds of every configuration")
     args = ap.parse_args()
     base = gloam.load_scene(REFERENCE)
     kw = {"width": 1280, "height": 720, "samples": 1}
     with gloam.Renderer() as r:
         print(
-            f"renderer: {r.info()['renderer']}  (1280x720, samples 1, {args.frames} frames, "
-            "median, shadow buffers cached)"
+            f"renderer: {r.info()['renderer']}  (1280x720, samples 1, {args.rounds} rounds of "
+            f"{args.frames}-frame medians, shadow buffers cached; ms: median, ratio to no "
+            "shadows in the same round: median, range)"
         )
         print(
             "| light | none ms | planar | hard | pcf (16 taps) | pcf, denoise off | pcss (16 taps) "
@@ -82,9 +84,11 @@ def main() -> None:
         )
         print("|---|---|---|---|---|---|---|---|---|---|---|")
         for name, light in LIGHTS.items():
-            # "none" before and after (a shared machine drifts); a shadowed scene is
-            # timed in one run, its buffer cached (alternating scenes would re-render it)
-            none0 = median_ms(r, with_light(base, light, None), args.frames, **kw)
+            # rounds: each times "none" and then every configuration (a median of
+            # --frames frames, its buffer rendered in the warm-up and cached), and
+            # a ratio is taken within its round; the table gives each ratio's median
+            # over the rounds (a shared machine drifts by more than the effects
+            # between rounds) and the median ms
             configs = {
                 "planar": {"technique": "planar", "receiver": "ground"},
                 "hard": {"filter": "hard"},
@@ -96,13 +100,21 @@ def main() -> None:
                 "evsm": {"filter": "evsm"},
                 "msm": {"filter": "msm"},
             }
-            ms = {
-                name: median_ms(r, with_light(base, light, sh), args.frames, **kw)
-                for name, sh in configs.items()
-            }
-            none = (none0 + median_ms(r, with_light(base, light, None), args.frames, **kw)) / 2
-            cells = [f"{v:.1f} ({v / none:.2f}x)" for v in ms.values()]
-            print(f"| {name} | {none:.1f} | " + " | ".join(cells) + " |")
+            ms: dict[str, list[float]] = {c: [] for c in ("none", *configs)}
+            ratio: dict[str, list[float]] = {c: [] for c in configs}
+            for _ in range(args.rounds):
+                none = median_ms(r, with_light(base, light, None), args.frames, **kw)
+                ms["none"].append(none)
+                for c, sh in configs.items():
+                    t = median_ms(r, with_light(base, light, sh), args.frames, **kw)
+                    ms[c].append(t)
+                    ratio[c].append(t / none)
+            cells = [
+                f"{statistics.median(ms[c]):.1f} ({statistics.median(ratio[c]):.2f}x, "
+                f"{min(ratio[c]):.2f}-{max(ratio[c]):.2f})"
+                for c in configs
+            ]
+            print(f"| {name} | {statistics.median(ms['none']):.1f} | " + " | ".join(cells) + " |")
         print()
 
         def buffer_ms(light: dict, size: int) -> str:

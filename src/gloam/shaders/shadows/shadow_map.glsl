@@ -759,9 +759,9 @@ float shadow_lookup(sampler2DShadow cmp, sampler2D raw, sampler2D mom, samplerCu
     }
     // hard: the lecture's test, one texel d[i][j] against P's depth D (in shadow
     // where d < D): a nearest fetch, 0 or 1. A bilinear compare (the comparing
-    // sampler's) blended four tests and cost a third more frame on llvmpipe
-    // (the reference scene: 1.63x -> 1.35x of no shadows); its softer stair
-    // steps are pcf's job.
+    // sampler's) blends four tests and costs more on llvmpipe (the reference
+    // scene's frame 1.44-1.47x of no shadows, 1.39-1.41x with this); its softer
+    // stair steps are pcf's job.
     float f = kind == FILTER_HARD ? step(sc.depth, textureLod(raw, sc.uv, 0.0).r)
             : kind == FILTER_PCF ? shadow_pcf(cmp, sc, u_shadow_size[k].x, taps,
                                               tap_jitter(g_filter_world), true, 1.0, false,
