@@ -6,6 +6,7 @@ the moment filters' own behaviour."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -100,6 +101,36 @@ def test_slope_bias_defaults_per_filter_and_can_be_set():
     assert slope_factor(gloam.scene.Shadow(filter="pcss", slope_bias=2.0)) == 2.0
 
 
+@pytest.fixture(scope="module")
+def grazing_floor(_session_renderer):
+    """examples/shadows.toml at 320x180: its floor's far side, beyond the pole's
+    shadow, which the point light sees at a grazing angle; the 64-ray reference."""
+    from gloam.techniques.shadows.raytraced import visibility_from_renderer
+
+    s = gloam.load_scene(Path(__file__).resolve().parents[1] / "examples" / "shadows.toml")
+    s.render.width, s.render.height, s.render.samples = 320, 180, 1
+    ref = visibility_from_renderer(_session_renderer, s, 1, 64, seed=1)
+    pos = _session_renderer.render_aovs(s, ["position"])["position"]
+    far = (np.abs(np.nan_to_num(pos[..., 1], nan=1.0)) < 1e-3) & (np.nan_to_num(pos[..., 2]) > 2.5)
+    return s, ref, far
+
+
+@pytest.mark.parametrize("filt", ["vsm", "evsm", "msm"])
+def test_a_grazing_floor_does_not_shadow_itself(_session_renderer, grazing_floor, filt):
+    """Under the wide kernel of the pole's far penumbra, the floor's own texels
+    on the light's side of P are nearer the light than P, and the moments
+    counted them as blockers: the floor read too dark, in blocks along the mip
+    levels' edges (share of these pixels more than 0.15 darker than the
+    reference: vsm 0.0030, evsm 0.044, msm 0.0012). Each read now compares
+    against the floor's tangent plane at its own offset: 0.0001 / 0.0002 / 0."""
+    s, ref, far = grazing_floor
+    s = s.model_copy(deep=True)
+    s.lights[1].shadow = s.lights[1].shadow.model_copy(update={"filter": filt})
+    vis = _session_renderer.render_aovs(s, ["visibility"])["visibility1"]
+    assert far.sum() > 5000
+    assert ((ref - vis) > 0.15)[far].mean() <= 0.001
+
+
 def test_msm_is_right_and_smooth(family_results):
     """Worst of six scenes, measured: pen_mae 0.037, area 0.94-1.10, grain 0.020
     (0.010-0.015 where penumbrae span several pixels), bleed 0 (with the
@@ -181,8 +212,10 @@ def test_msm_does_not_shadow_a_tilted_receiver_with_itself(renderer):
     """MSM's reconstruction counts the nearer half of a receiver's own depths under
     a wide read as blockers (Chebyshev's bound is 1 there): a grey band across a
     lit floor at a grazing angle, 248 of its 10180 lit pixels below 0.9 (measured
-    with the query depth at P). Moved towards the light by the receiver's spread
-    (receiver_spread): 1."""
+    with the query depth at P). With the query depth moved towards the light by
+    the receiver's spread under the whole kernel, 1; now each read compares
+    against the receiver's tangent plane at its own offset (plane_moment_depth):
+    1 (vsm and evsm 1 too)."""
     from gloam.techniques.shadows.raytraced import visibility_from_renderer
 
     s = _grazing_floor("msm")
@@ -264,7 +297,6 @@ def test_msm_sizes_penumbrae_from_its_four_moments(_session_renderer):
     where either is in penumbra, measured: scenes 3 / 17 0.128 / 0.134; from two
     moments 0.162 / 0.172."""
     import importlib.util
-    from pathlib import Path
 
     from gloam.techniques.shadows.raytraced import visibility_from_renderer
 

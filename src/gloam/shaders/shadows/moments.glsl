@@ -179,25 +179,6 @@ float read_spread(float level, float sigma) {
     return 0.25 * exp2(2.0 * level) + sigma * sigma;
 }
 
-// The spread (one standard deviation, in z) of a tilted receiver's own depths
-// under a moment read at level `lod`: its tangent plane's buffer depth varies by
-// sc.grad . duv (screen_plane), and per axis the read spans read_spread. MSM
-// counts the receiver's nearer half as blockers (its reconstruction, unlike
-// Chebyshev's bound, is not 1 where P lies at the mean), so its query depth moves
-// this far towards the light: on the random family (benchmarks/soft_random.py:
-// floors at grazing angles, curved receivers) its median / worst penumbra error
-// went 0.084 / 0.282 -> 0.069 / 0.198 (half of it: 0.074 / 0.174, twice: worse;
-// vsm and evsm only lost by it). A receiver beyond the casters' depths reads 1
-// wherever it lies: no spread.
-float receiver_spread(int k, ShadowCoord sc, float zr, float sec, float lod, float texel,
-                      float sigma) {
-    vec2 mr = u_shadow_moment_range[k];
-    // d(moment depth) / d(buffer depth)
-    float dz = sec * linear_depth_slope(k, zr) / (mr.y - mr.x);
-    float kernel = texel * texel * read_spread(lod, sigma);
-    return zr * sec < mr.y ? abs(dz) * sqrt(dot(sc.grad, sc.grad) * kernel) : 0.0;
-}
-
 // The direction of atlas uv in a point light's face `tile` (cube_ndc's st
 // inverted, st = 2 (uv - tile.xy) / tile.zw - 1): st beyond [-1, 1] is a direction
 // in a neighbouring face
@@ -219,6 +200,19 @@ vec4 moment_read(sampler2D mom, samplerCube mcube, int cube, vec2 uv, vec4 tile,
                  vec2 texel, float lod) {
     if (cube == 1) return textureLod(mcube, cube_dir(tile, uv), lod);
     return textureLod(mom, clamp_tile(uv, tile, texel * exp2(lod)), lod);
+}
+
+// The moment depth of the receiver's tangent plane (screen_plane: sc.grad, in
+// buffer depth per atlas uv) at offset o from P, biased as P's: what a read at
+// sc.uv + o compares against (shadow_moments)
+float plane_moment_depth(int k, int cube, ShadowCoord sc, vec2 o) {
+    float d = sc.z + dot(sc.grad, o);
+    float sec = 1.0;
+    if (cube == 1) {
+        vec2 st = face_st(sc.tile, sc.uv + o);
+        sec = sqrt(1.0 + dot(st, st));
+    }
+    return moment_depth(k, linear_depth(k, d) * sec) - 2e-4;
 }
 
 // where the second visibility of shadow_moments takes its blocker: this share of
@@ -319,17 +313,41 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     float lv = clamp(0.5 * log2(max(4.0 * (sr2 - mp.y * mp.y), 1.0)), 0.0, top);
     float se2 = read_spread(lv, mp.y);   // what the level gives
     float ring = sqrt(max(2.0 * (0.27 * R * R - se2), 0.0)) * texel.x;
+    // Each read is compared against the receiver's tangent plane at its own
+    // offset (plane_moment_depth), not against P's depth: under a wide kernel a
+    // receiver tilted in the light's view (a floor far from a low light, which
+    // it sees at a grazing angle) has its own texels nearer the light than P on
+    // one side of the ring, and the moments counted them as blockers (the
+    // shadow example's pole: a lit floor beside the far end of its shadow read
+    // 0.3-0.6, in blocks along the mip levels' edges). The visibility is the
+    // mean of the reads' (for two depths, blockers and a receiver, the same as
+    // one bound of their mean moments). Measured, vsm / evsm / msm: the example's
+    // floor beside the pole's shadow, pixels 0.1 or more too dark 228 / 2374 /
+    // 197 -> 78 / 670 / 31; the random family (floors at grazing angles, curved
+    // receivers; benchmarks/soft_random.py) median / worst penumbra error 0.056 /
+    // 0.218, 0.069 / 0.169, 0.054 / 0.182 -> 0.060 / 0.182, 0.058 / 0.156, 0.052 /
+    // 0.187; the soft family's worst pen_mae 0.037 / 0.039 / 0.037 -> 0.036 /
+    // 0.036 / 0.036, grain 0.019 / 0.020 / 0.019 -> 0.018 / 0.018 / 0.018. msm had
+    // moved its query depth towards the light by the receiver's spread under
+    // the whole kernel instead (its reconstruction counts the receiver's nearer
+    // half as blockers); on top of the plane that made the random family's
+    // worst scene (a spot light as low as its caster) 0.14 -> 0.30. Shifting
+    // each read's moments to a common plane depth instead (one bound of their
+    // mean) lost more there (evsm 0.10 -> 0.51: the plane extrapolated a ring's
+    // width at a grazing angle). The cost: twelve floating slabs' worst bleed
+    // 0.016 -> 0.032 / 0.016 / 0.024 (one scene: 4 / 2 / 3 of its 124 umbra
+    // pixels, 2 before); cutting the bleeding of the reads' mean instead of
+    // each read's kept 0.016 but took evsm's grain on the soft family to 0.021.
     int visibility = (v < 0.0 ? (lod > 0.0 ? RING_READS : 1) : 0) * RUNTIME_ONE;
-    vec4 m = vec4(0.0);
+    float vsum = 0.0;
     vec2 o = vec2(ring, 0.0);
     for (int i = 0; i < visibility; ++i) {
-        m += moment_read(mom, mcube, cube, sc.uv + o, sc.tile, texel, lv);
+        vec4 mi = moment_read(mom, mcube, cube, sc.uv + o, sc.tile, texel, lv);
+        vsum += moments_visibility(mi, kind, plane_moment_depth(k, cube, sc, o), mp.x);
         o = RING_TURN * o;
     }
-    m /= float(max(visibility, 1));
-    float zq = kind == FILTER_MSM ? z - receiver_spread(k, sc, zr, sec, lod, texel.x, mp.y) : z;
     if (v >= 0.0) return v;
-    float vf = moments_visibility(m, kind, zq, mp.x);
+    float vf = vsum / float(max(visibility, 1));
     //   A thick caster's far side (SHADOW_BACK_k: the casters' back faces' depth
     // buffer). The moments hold its near side: of a box floating under a large
     // light, the top, not the lower edge that casts the umbra's inner edge where
@@ -356,18 +374,17 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     float lvs = clamp(0.5 * log2(max(4.0 * (sr2s - mp.y * mp.y), 1.0)), 0.0, top);
     float se2s = read_spread(lvs, mp.y);
     float rings = sqrt(max(2.0 * (0.27 * Rs * Rs - se2s), 0.0)) * texel.x;
-    vec4 ms = vec4(0.0);
+    float vsums = 0.0;
     o = vec2(rings, 0.0);
     for (int i = 0; i < second; ++i) {
-        ms += moment_read(mom, mcube, cube, sc.uv + o, sc.tile, texel, lvs);
+        vec4 mi = moment_read(mom, mcube, cube, sc.uv + o, sc.tile, texel, lvs);
+        vsums += moments_visibility(mi, kind, plane_moment_depth(k, cube, sc, o), mp.x);
         o = RING_TURN * o;
     }
     if (second > 0) {
-        ms /= float(second);
-        float zqs = kind == FILTER_MSM ? z - receiver_spread(k, sc, zr, sec, lods, texel.x, mp.y) : z;
         // faded in from 0.02 to 0.05 and out from 0.5 to 0.6: no step where it starts
         float w = clamp((vf - 0.02) / 0.03, 0.0, 1.0) * clamp((0.6 - vf) / 0.1, 0.0, 1.0);
-        vf = mix(vf, min(vf, moments_visibility(ms, kind, zqs, mp.x)), w);
+        vf = mix(vf, min(vf, vsums / float(second)), w);
     }
     return vf;
 }

@@ -214,9 +214,9 @@ uniform sampler2D u_shadow_braw_3;
 // the tap filters (pcf, pcss): stochastic taps
 #define STOCHASTIC(kind) ((kind) == FILTER_PCF || (kind) == FILTER_PCSS)
 // the filters that use the receiver's tangent plane (ShadowCoord.grad): the tap
-// filters' compares (1: receiver_plane), msm's receiver_spread (2: screen_plane,
-// a magnitude is all it needs)
-#define RECEIVER_PLANE(kind) (STOCHASTIC(kind) ? 1 : (kind) == FILTER_MSM ? 2 : 0)
+// filters' compares (1: receiver_plane), the moment filters' reads (2:
+// screen_plane, cheaper; each read compares against the plane at its offset)
+#define RECEIVER_PLANE(kind) (STOCHASTIC(kind) ? 1 : (kind) == FILTER_HARD ? 0 : 2)
 
 // the radius (world units, at the receiver) of the last PCF/PCSS kernel: the
 // quad average of shadows/shadows.glsl is applied only to kernels wider than a pixel
