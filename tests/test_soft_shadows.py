@@ -1,7 +1,7 @@
 """Soft shadows against the ray-traced reference on a seeded family of scenes
 (gloam.techniques.shadows.family; the full family and the targets are in
-benchmarks/soft_shadows.py, this is its first six scenes at a small size), and
-the moment filters' own behaviour."""
+benchmarks/soft_shadows.py, this is its first six scenes at the same 256x192,
+against 256 rays instead of 1024), and the moment filters' own behaviour."""
 
 from __future__ import annotations
 
@@ -26,10 +26,12 @@ FILTERS = ("pcss", "vsm", "evsm", "msm")
 
 @pytest.fixture(scope="module")
 def family_results(_session_renderer):
-    """{filter: [metrics per scene]} over the first six scenes (two of each light)."""
+    """{filter: [metrics per scene]} over the first six scenes (two of each light),
+    at the benchmark's size: at 192x144 a sun over a pole has a one-pixel penumbra
+    (pcss grain 0.029 there), which no filter can make smooth."""
     renderer = _session_renderer
     out = {f: [] for f in FILTERS}
-    for fam in soft_family(6, seed=0, width=192, height=144):
+    for fam in soft_family(6, seed=0, width=256, height=192):
         ref = mask = None
         for f in FILTERS:
             m, _v, ref, mask = evaluate(renderer, fam, f, ref, mask)
@@ -45,13 +47,13 @@ def test_pcss_finds_its_blockers(family_results):
     """The defect this replaced: blocker searches that miss (no shadow where the
     reference has an umbra, stippled rims), and a tilted floor shadowing itself
     under the kernel (a third too dark), penumbrae widened by the blurs after the
-    taps. Measured here, worst of six scenes: bleed 0.00, pen_mae 0.034, area
-    0.96-1.13, grain 0.029 (a sun over a pole: a one-pixel penumbra). The issue's
-    targets: pen_mae 0.06, area 0.75-1.33 (asserted), grain 0.02, bleed 0.01."""
+    taps. Measured here, worst of six scenes: bleed 0, pen_mae 0.035, area
+    0.94-1.12, grain 0.019 (a sun over a pole). The issue's targets, asserted:
+    pen_mae 0.06, area 0.75-1.33, grain 0.02, bleed 0.01."""
     rows = family_results["pcss"]
     assert max(m["bleed"] for m in rows) <= 0.01
     assert max(m["pen_mae"] for m in rows) <= 0.06
-    assert max(m["grain"] for m in rows) <= 0.04
+    assert max(m["grain"] for m in rows) <= 0.02
     assert min(m["area"] for m in rows) >= 0.75 and max(m["area"] for m in rows) <= 1.33
 
 
@@ -132,17 +134,17 @@ def test_a_grazing_floor_does_not_shadow_itself(_session_renderer, grazing_floor
 
 
 def test_msm_is_right_and_smooth(family_results):
-    """Worst of six scenes, measured: pen_mae 0.037, area 0.94-1.10, grain 0.020
-    (0.010-0.015 where penumbrae span several pixels), bleed 0 (with the
-    visibility's four reads on the axes: 0.043, 0.92-1.03, 0.023). The issue's
-    targets: pen_mae 0.10, area 0.6-1.6, bleed 0.02 (asserted), grain 0.02. With
-    the visibility read once at
-    its mip level (a block not centred on P) grain was 0.048 and pen_mae 0.050."""
+    """Worst of six scenes, measured: pen_mae 0.036, area 0.95-1.18, grain 0.019,
+    bleed 0 (at 192x144: 0.037, 0.94-1.10, 0.020, 0.010-0.015 where penumbrae
+    span several pixels; with the visibility's four reads on the axes there:
+    0.043, 0.92-1.03, 0.023). The issue's targets, asserted: pen_mae 0.10, area
+    0.6-1.6, bleed 0.02, grain 0.02. With the visibility read once at its mip
+    level (a block not centred on P) grain was 0.048 and pen_mae 0.050."""
     rows = family_results["msm"]
     assert max(m["pen_mae"] for m in rows) <= 0.10
     assert 0.6 <= min(m["area"] for m in rows) and max(m["area"] for m in rows) <= 1.6
     assert max(m["bleed"] for m in rows) <= 0.02
-    assert max(m["grain"] for m in rows) <= 0.032
+    assert max(m["grain"] for m in rows) <= 0.02
     for ms in rows:  # smooth where the penumbra spans several pixels
         if ms["penumbra_pixels"] > 1000:
             assert ms["grain"] < 0.025
@@ -150,8 +152,11 @@ def test_msm_is_right_and_smooth(family_results):
 
 def test_every_moment_filter_meets_the_targets(family_results):
     """vsm, evsm and msm within the issue's targets for the moment filters.
-    Measured, worst of six scenes: pen_mae 0.037 / 0.037 / 0.037, area 0.89-1.10,
-    bleed 0. evsm's blocker estimate was its negative warp's mean taken as a
+    Measured, worst of six scenes: pen_mae 0.036 / 0.037 / 0.036, area 0.95-1.19,
+    bleed 0, grain 0.019 each (at 192x144 0.020 each: the penumbra one or two
+    pixels wide of a sun over a pole; the visibility's four reads on the axes
+    gave 0.023 / 0.026 / 0.023 there, evsm with both warps' bounds cut alike,
+    EVSM_POSITIVE_CUT 1, 0.022). evsm's blocker estimate was its negative warp's mean taken as a
     depth, a soft minimum biased towards the light by log(blocker share) / c-:
     penumbrae half as wide (pen_mae 0.119, area 0.49-0.94 here)."""
     for f in ("vsm", "evsm", "msm"):
@@ -160,11 +165,7 @@ def test_every_moment_filter_meets_the_targets(family_results):
         assert 0.6 <= min(m["area"] for m in rows), f
         assert max(m["area"] for m in rows) <= 1.6, f
         assert max(m["bleed"] for m in rows) <= 0.02, f
-        # grain, vsm / evsm / msm: 0.020 / 0.020 / 0.020 measured (the penumbra one
-        # or two pixels wide of a sun over a pole); the visibility's four reads on
-        # the axes gave 0.023 / 0.026 / 0.023, evsm with both warps' bounds cut
-        # alike (EVSM_POSITIVE_CUT 1) 0.022
-        assert max(m["grain"] for m in rows) <= 0.0215, f
+        assert max(m["grain"] for m in rows) <= 0.02, f
 
 
 @pytest.fixture(scope="module")
