@@ -70,6 +70,8 @@ def main() -> None:
     ap.add_argument("--frames", type=int, default=10, help="frames per timing (median)")
     ap.add_argument("--rounds", type=int, default=5, help="rounds of every configuration")
     args = ap.parse_args()
+    if args.frames < 1 or args.rounds < 1:
+        ap.error("--frames and --rounds must be at least 1")
     base = gloam.load_scene(REFERENCE)
     kw = {"width": 1280, "height": 720, "samples": 1}
     with gloam.Renderer() as r:

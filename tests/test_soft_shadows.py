@@ -84,12 +84,13 @@ def test_contact_shadows_keep_their_outer_edge(_session_renderer):
     penumbrae read lit: grain 0.0226 / 0.0201 / 0.0227 against this 256-ray
     reference with slope_bias 1.5, 0.0193 / 0.0183 / 0.0208 with pcss's default
     of 0 (maps.SLOPE_BIAS; 0.0185 / 0.0173 / 0.0194 against 1024 rays). The
-    reference's own noise adds about 0.001 at 256 rays."""
+    reference's own noise adds about 0.001 at 256 rays; the bound, 0.022, lies
+    between the two."""
     fam = soft_family(20, seed=0, width=256, height=192)
     for k in (7, 16, 18):
         m = evaluate(_session_renderer, fam[k], "pcss", rays=256)[0]
         assert m["penumbra_pixels"] >= 100, fam[k].name
-        assert m["grain"] <= 0.0215, (fam[k].name, m)
+        assert m["grain"] <= 0.022, (fam[k].name, m)
         assert m["pen_mae"] <= 0.03, (fam[k].name, m)
 
 

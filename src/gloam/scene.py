@@ -253,8 +253,9 @@ class Shadow(Model):
         ge=0.0,
         le=100.0,
         description="polygon-offset slope factor in the shadow pass (default: 0 for hard, pcf "
-        "and pcss, whose normal offset and receiver plane keep acne off; 1.5 for vsm, evsm "
-        "and msm, whose filtered moments hold a sloped receiver's own depths)",
+        "and pcss, whose normal offset (and for pcf and pcss the receiver plane) keeps acne "
+        "off; 1.5 for vsm, evsm and msm, whose filtered moments hold a sloped receiver's own "
+        "depths)",
     )
     normal_bias: float = Field(1.0, ge=0.0, le=100.0, description="normal offset, in texels")
     pcf_radius: float = Field(1.5, ge=0.0, le=64.0, description="PCF radius in texels")

@@ -204,9 +204,11 @@ vec4 moment_read(sampler2D mom, samplerCube mcube, int cube, vec2 uv, vec4 tile,
 
 // The moment depth of the receiver's tangent plane (screen_plane: sc.grad, in
 // buffer depth per atlas uv) at offset o from P, biased as P's: what a read at
-// sc.uv + o compares against (shadow_moments)
+// sc.uv + o compares against (shadow_moments). Kept within the view's depth
+// range: at a grazing angle the plane extrapolated a ring's width out passes the
+// far plane (or its horizon, where the linear depth would turn negative)
 float plane_moment_depth(int k, int cube, ShadowCoord sc, vec2 o) {
-    float d = sc.z + dot(sc.grad, o);
+    float d = clamp(sc.z + dot(sc.grad, o), 0.0, 1.0);
     float sec = 1.0;
     if (cube == 1) {
         vec2 st = face_st(sc.tile, sc.uv + o);
