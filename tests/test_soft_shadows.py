@@ -105,7 +105,7 @@ def test_slope_bias_defaults_per_filter_and_can_be_set():
 
 
 @pytest.fixture(scope="module")
-def grazing_floor(_session_renderer):
+def example_far_floor(_session_renderer):
     """examples/shadows.toml at 320x180: its floor's far side, beyond the pole's
     shadow, which the point light sees at a grazing angle; the 64-ray reference."""
     from gloam.techniques.shadows.raytraced import visibility_from_renderer
@@ -119,14 +119,14 @@ def grazing_floor(_session_renderer):
 
 
 @pytest.mark.parametrize("filt", ["vsm", "evsm", "msm"])
-def test_a_grazing_floor_does_not_shadow_itself(_session_renderer, grazing_floor, filt):
+def test_a_grazing_floor_does_not_shadow_itself(_session_renderer, example_far_floor, filt):
     """Under the wide kernel of the pole's far penumbra, the floor's own texels
     on the light's side of P are nearer the light than P, and the moments
     counted them as blockers: the floor read too dark, in blocks along the mip
     levels' edges (share of these pixels more than 0.15 darker than the
     reference: vsm 0.0030, evsm 0.044, msm 0.0012). Each read now compares
     against the floor's tangent plane at its own offset: 0.0001 / 0.0002 / 0."""
-    s, ref, far = grazing_floor
+    s, ref, far = example_far_floor
     s = s.model_copy(deep=True)
     s.lights[1].shadow = s.lights[1].shadow.model_copy(update={"filter": filt})
     vis = _session_renderer.render_aovs(s, ["visibility"])["visibility1"]

@@ -217,6 +217,23 @@ float plane_moment_depth(int k, int cube, ShadowCoord sc, vec2 o) {
     return moment_depth(k, linear_depth(k, d) * sec) - 2e-4;
 }
 
+// The mean visibility of n moment reads at level lv on a ring of radius `ring`
+// (atlas uv) about P, a fifth of a turn apart, each against the receiver's plane
+// at its own offset (shadow_moments). n is a runtime count: a block of pixels
+// where none needs a read skips the loop.
+float ring_visibility(sampler2D mom, samplerCube mcube, int cube, int k, int kind,
+                      ShadowCoord sc, vec2 texel, float ring, float lv, int n,
+                      float bleeding) {
+    float sum = 0.0;
+    vec2 o = vec2(ring, 0.0);
+    for (int i = 0; i < n; ++i) {
+        vec4 m = moment_read(mom, mcube, cube, sc.uv + o, sc.tile, texel, lv);
+        sum += moments_visibility(m, kind, plane_moment_depth(k, cube, sc, o), bleeding);
+        o = RING_TURN * o;
+    }
+    return sum / float(max(n, 1));
+}
+
 // where the second visibility of shadow_moments takes its blocker: this share of
 // the way from the blockers' estimate to the back face at P's texel. Measured
 // (soft family, 1024 rays / twelve floating slabs, 128 rays), worst grain and
@@ -341,15 +358,8 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     // pixels, 2 before); cutting the bleeding of the reads' mean instead of
     // each read's kept 0.016 but took evsm's grain on the soft family to 0.021.
     int visibility = (v < 0.0 ? (lod > 0.0 ? RING_READS : 1) : 0) * RUNTIME_ONE;
-    float vsum = 0.0;
-    vec2 o = vec2(ring, 0.0);
-    for (int i = 0; i < visibility; ++i) {
-        vec4 mi = moment_read(mom, mcube, cube, sc.uv + o, sc.tile, texel, lv);
-        vsum += moments_visibility(mi, kind, plane_moment_depth(k, cube, sc, o), mp.x);
-        o = RING_TURN * o;
-    }
+    float vf = ring_visibility(mom, mcube, cube, k, kind, sc, texel, ring, lv, visibility, mp.x);
     if (v >= 0.0) return v;
-    float vf = vsum / float(max(visibility, 1));
     //   A thick caster's far side (SHADOW_BACK_k: the casters' back faces' depth
     // buffer). The moments hold its near side: of a box floating under a large
     // light, the top, not the lower edge that casts the umbra's inner edge where
@@ -376,17 +386,11 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     float lvs = clamp(0.5 * log2(max(4.0 * (sr2s - mp.y * mp.y), 1.0)), 0.0, top);
     float se2s = read_spread(lvs, mp.y);
     float rings = sqrt(max(2.0 * (0.27 * Rs * Rs - se2s), 0.0)) * texel.x;
-    float vsums = 0.0;
-    o = vec2(rings, 0.0);
-    for (int i = 0; i < second; ++i) {
-        vec4 mi = moment_read(mom, mcube, cube, sc.uv + o, sc.tile, texel, lvs);
-        vsums += moments_visibility(mi, kind, plane_moment_depth(k, cube, sc, o), mp.x);
-        o = RING_TURN * o;
-    }
+    float vs = ring_visibility(mom, mcube, cube, k, kind, sc, texel, rings, lvs, second, mp.x);
     if (second > 0) {
         // faded in from 0.02 to 0.05 and out from 0.5 to 0.6: no step where it starts
         float w = clamp((vf - 0.02) / 0.03, 0.0, 1.0) * clamp((0.6 - vf) / 0.1, 0.0, 1.0);
-        vf = mix(vf, min(vf, vsums / float(second)), w);
+        vf = mix(vf, min(vf, vs), w);
     }
     return vf;
 }

@@ -299,12 +299,6 @@ float buffer_depth(int k, float z) {
     return ndc * 0.5 + 0.5;
 }
 
-// d(linear_depth) / d(buffer depth) at linear depth zr
-float linear_depth_slope(int k, float zr) {
-    vec4 sz = u_shadow_size[k];
-    return u_shadow_light[k].w < 0.5 ? sz.w - sz.z : zr * zr * (sz.w - sz.z) / (sz.z * sz.w);
-}
-
 // The light-clip position of P after the normal offset
 //   Po = P + N * normal_bias * texel(P) * max(sin(theta), 0.2)
 // (texel(P): world size of a shadow-map texel at P; theta: angle between N and L).

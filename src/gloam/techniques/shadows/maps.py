@@ -509,12 +509,13 @@ class ShadowMaps:
         fit = fit_bounds(light, casters, caster_bounds, floors)
         floor = floors[0] if len(floors) == 1 and light.type != "directional" else None
         fr = light_frustum(light, sh.size, fit, receivers, floor)
-        tex, cmp, raw, fbo = self._depth_pass(frame, fr, sh.cull, slope_factor(sh))
+        slope = slope_factor(sh)
+        tex, cmp, raw, fbo = self._depth_pass(frame, fr, sh.cull, slope)
         self.r.stats["shadow_passes"] += 1
         m = ShadowMap(key, fr, tex, fbo, cmp, raw, sh)
         if fr.light_size > 0 and (sh.filter == "pcss" or sh.filter in MOMENT_FILTERS):
             # the casters' far sides: PCSS's second layer (shadow_map.glsl, shadow_pcss)
-            btex, bcmp, braw, bfbo = self._depth_pass(frame, fr, "front", slope_factor(sh))
+            btex, bcmp, braw, bfbo = self._depth_pass(frame, fr, "front", slope)
             fbo.use()
             bfbo.release()
             m.back = (btex, bcmp, braw)
