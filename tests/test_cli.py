@@ -170,7 +170,11 @@ def test_unvalidated_camera_copy_is_a_gloam_error(renderer):
     import gloam
 
     s = gloam.Scene()
-    bad = s.camera.model_copy(update={"position": (0, 0.5, 0), "target": (0, 0.5, 0)})
+    # model_copy(update=...) validates (pydantic's own skips it) ...
+    with pytest.raises(gloam.SceneError, match="position and target must differ"):
+        s.camera.model_copy(update={"position": (0, 0.5, 0), "target": (0, 0.5, 0)})
+    # ... and a camera built without validation is checked when it renders
+    bad = gloam.Camera.model_construct(position=(0, 0.5, 0), target=(0, 0.5, 0))
     with pytest.raises(gloam.SceneError, match="camera: position and target must differ"):
         renderer.render(s, bad, width=8, height=8)
     assert renderer.render_aovs(s, "depth", width=8, height=8)["depth"].shape == (8, 8)

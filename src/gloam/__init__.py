@@ -20,14 +20,18 @@ from .images import save_image
 from .renderer import Renderer
 from .scene import (
     AmbientLight,
+    Animation,
     Camera,
     DirectionalLight,
+    Environment,
     Fog,
+    Keyframe,
     Material,
     PointLight,
     RenderSettings,
     Scene,
     SceneObject,
+    Shadow,
     SpotLight,
 )
 from .scene_file import load_scene, save_scene, scene_from_dict
@@ -50,12 +54,15 @@ def render(scene, camera=None, *, width=None, height=None, samples=None, backend
 
 __all__ = [
     "AmbientLight",
+    "Animation",
     "Camera",
     "DirectionalLight",
+    "Environment",
     "Fog",
     "GLUnavailableError",
     "GloamError",
     "GloamWarning",
+    "Keyframe",
     "Material",
     "OutputError",
     "PointLight",
@@ -65,6 +72,7 @@ __all__ = [
     "SceneError",
     "SceneObject",
     "ShaderCompileError",
+    "Shadow",
     "GLStateError",
     "SpotLight",
     "load_scene",

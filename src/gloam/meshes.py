@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SceneError
-from .scene import PRIMITIVES, is_trimesh
+from .scene import PRIMITIVES, is_trimesh, trimesh_content
 
 
 @dataclass
@@ -377,13 +377,6 @@ def object_parts(scene, index: int, obj) -> list[MeshPart]:
         params = {k: getattr(obj, k) for k in PRIMITIVES[obj.mesh]}
         return [primitive(obj.mesh, **params)]
     return load_mesh_file(scene.resolve(obj.mesh), obj.smooth, where)
-
-
-def trimesh_content(m) -> tuple:
-    """A trimesh object's content hash: its geometry (and a scene's graph) and
-    the visuals (colours, UVs, textures), which trimesh's own hash leaves out."""
-    geoms = [m] if type(m).__name__ == "Trimesh" else list(m.geometry.values())
-    return (hash(m), tuple(hash(g.visual) for g in geoms))
 
 
 def mesh_key(scene, obj) -> tuple:

@@ -36,7 +36,7 @@ from .errors import GloamError, SceneError, warn
 from .features import default_feature_classes
 from .images import RenderedImage
 from .meshes import MeshPart, mesh_key, object_parts
-from .scene import PRIMITIVES, Camera, Scene
+from .scene import PRIMITIVES, Camera, Scene, object_generation
 from .shaderlib import ProgramCache
 
 GL_SRGB8_ALPHA8 = 0x8C43
@@ -213,6 +213,7 @@ class Renderer:
         self._empty_vaos: dict[int, object] = {}
         self._closed = False
         self._warned_for: tuple | None = None
+        self._checked_for: tuple | None = None
         self.features = []
         self.table = DrawTable(self)
         for cls in [*default_feature_classes(), *features]:
@@ -583,6 +584,18 @@ class Renderer:
             n *= 2
         return out
 
+    def _check_scene(self, scene: Scene) -> None:
+        """The scene's cross-references checked again (:meth:`Scene.check`) when its
+        lists or any object may have changed since the last frame: edits in place
+        (``scene.objects.pop(i)``, ``obj.name = ...``) are validated model by model,
+        not against the rest of the scene."""
+        key = (id(scene), object_generation(), tuple(map(id, scene.objects)),
+               tuple(light.revision for light in scene.lights),
+               scene.environment is None)  # fmt: skip
+        if key != self._checked_for:
+            scene.check()
+            self._checked_for = key
+
     def _warn_about(self, scene: Scene, camera: Camera) -> None:
         """Likely mistakes that still render: warned once each (GloamWarning).
         Looked at again only when the draws or the camera changed."""
@@ -639,6 +652,7 @@ class Renderer:
         w, h, s = self._settings(scene, width, height, samples)
         camera = _checked_camera(camera or scene.camera)
         self.check("previous")  # an error left by the caller or the frame before
+        self._check_scene(scene)
         if self.profiler is not None:
             self.profiler.begin(self.ctx)
         self.table.sync(scene)
@@ -733,6 +747,7 @@ class Renderer:
         self._activate()
         w, h, _ = self._settings(scene, width, height, 1, aovs=True)
         camera = _checked_camera(camera or scene.camera)
+        self._check_scene(scene)
         self.table.sync(scene)
         self.units.reset()  # this frame's names only (core/units.py)
         frame = Frame(self, scene, camera, w, h, 1, purpose="aovs", aov_names=tuple(names))

@@ -10,8 +10,11 @@ from __future__ import annotations
 import itertools
 import math
 import re
+import types
+from collections import Counter
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated, Any, ClassVar, Literal, Union
+from typing import Annotated, Any, ClassVar, Literal, Union, get_args, get_origin
 
 from pydantic import (
     BaseModel,
@@ -62,7 +65,7 @@ class _FriendlyErrors(type(BaseModel)):
 
 
 _revisions = itertools.count(1)
-#: bumped when any scene object or material is made or changed (not on copies)
+#: bumped when any scene object or material is made or changed (not on plain copies)
 _object_generation = [0]
 
 
@@ -77,16 +80,124 @@ def object_generation() -> int:
     return _object_generation[0]
 
 
+#: per model class: the fields whose values can change without an assignment to
+#: the field (nested models, mutable containers, arbitrary objects such as a trimesh)
+_DEEP_FIELDS: dict[type, tuple[str, ...]] = {}
+_IMMUTABLE = (str, int, float, bool, type(None), Path)
+
+
+def _may_change_in_place(annotation) -> bool:
+    """Whether a field of this type can hold a value whose content changes while
+    the field still holds the same object (read from the schema, once per class)."""
+    if annotation in _IMMUTABLE or isinstance(annotation, type) and issubclass(
+        annotation, _IMMUTABLE
+    ):
+        return False
+    origin = get_origin(annotation)
+    if origin is Literal:
+        return False
+    if origin is Annotated:
+        return _may_change_in_place(get_args(annotation)[0])
+    if origin in (Union, types.UnionType):
+        return any(_may_change_in_place(a) for a in get_args(annotation))
+    if origin is tuple:
+        return any(_may_change_in_place(a) for a in get_args(annotation) if a is not Ellipsis)
+    return True  # models, lists, dicts, Any: walked
+
+
+def _deep_fields(cls: type) -> tuple[str, ...]:
+    try:
+        return _DEEP_FIELDS[cls]
+    except KeyError:
+        names = _DEEP_FIELDS[cls] = tuple(
+            n for n, f in cls.model_fields.items() if _may_change_in_place(f.annotation)
+        )
+        return names
+
+
+#: per model class: the in-place-changeable fields whose changes may not bump
+#: object_generation() (all but those holding only generation-tracked models)
+_UNTRACKED_FIELDS: dict[type, tuple[str, ...]] = {}
+
+
+def _statically_tracked(annotation) -> bool:
+    """Whether every value of this type is a model whose every change bumps the
+    generation, or None / an immutable value."""
+    if annotation in _IMMUTABLE:
+        return True
+    origin = get_origin(annotation)
+    if origin is Annotated:
+        return _statically_tracked(get_args(annotation)[0])
+    if origin in (Union, types.UnionType):
+        return all(_statically_tracked(a) for a in get_args(annotation))
+    if isinstance(annotation, type) and issubclass(annotation, Model):
+        return annotation._tracks_objects and not _untracked_fields(annotation)
+    return not _may_change_in_place(annotation)
+
+
+def _untracked_fields(cls: type) -> tuple[str, ...]:
+    try:
+        return _UNTRACKED_FIELDS[cls]
+    except KeyError:
+        names = _UNTRACKED_FIELDS[cls] = tuple(
+            n for n in _deep_fields(cls) if not _statically_tracked(cls.model_fields[n].annotation)
+        )
+        return names
+
+
+def trimesh_content(m) -> tuple:
+    """A trimesh object's content hash: its geometry (and a scene's graph) and
+    the visuals (colours, UVs, textures), which trimesh's own hash leaves out."""
+    geoms = [m] if type(m).__name__ == "Trimesh" else list(m.geometry.values())
+    return (hash(m), tuple(hash(g.visual) for g in geoms))
+
+
+def _state(value):
+    """The part of a revision a field value contributes: a model's revision, a
+    container's contents, a trimesh's content hash, an immutable value itself."""
+    if isinstance(value, Model):
+        return value.revision
+    if isinstance(value, _IMMUTABLE):
+        return value
+    if isinstance(value, list | tuple):
+        return tuple(_state(v) for v in value)
+    if isinstance(value, dict):
+        return tuple((k, _state(v)) for k, v in value.items())
+    if is_trimesh(value):
+        return trimesh_content(value)
+    return ("object", id(value))  # nothing the schema admits today
+
+
+def generation_tracked(model: Model) -> bool:
+    """Whether every change to ``model``'s content bumps :func:`object_generation`:
+    its class tracks objects and its in-place-changeable fields hold only
+    immutable values or such models (not so for a trimesh mesh)."""
+    cls = type(model)
+    if not cls._tracks_objects:
+        return False
+    d = model.__dict__
+    for name in _untracked_fields(cls):
+        v = d[name]
+        if not (isinstance(v, _IMMUTABLE) or isinstance(v, Model) and generation_tracked(v)):
+            return False
+    return True
+
+
 class Model(BaseModel, metaclass=_FriendlyErrors):
     """Base: unknown keys are errors, assignments are validated. Built or changed
     from Python, a bad value raises :class:`gloam.SceneError` with a one-line
-    message (the same as a scene file gets), not pydantic's ValidationError.
+    message (the same as a scene file gets), not pydantic's ValidationError;
+    ``model_copy(update=...)`` validates the copy as well.
 
-    Every model carries a revision: a number no other state of any model had,
-    renewed on each assignment and kept by copies (``model_copy`` keeps private
-    attributes). Equal revisions mean equal contents, which is how the renderer
-    knows, at the cost of reading one integer, that an object has not changed
-    since the last frame (its prepared draws are kept)."""
+    Every model carries a :attr:`revision`, a key that changes whenever its
+    content does, however the content was changed: an assignment to a field, a
+    copy with an update (``model_copy(update=...)`` makes a new model), a nested
+    model edited in place (``obj.material.diffuse = ...``), a list or dict inside
+    the model edited in place, a trimesh mesh changed. Equal revisions mean equal
+    contents, which is how the renderer knows, cheaply, that an object, a light
+    or the fog has not changed since the last frame (its prepared draws, shadow
+    buffers and captures are kept). A copy without an update has its original's
+    revision (its content is the same)."""
 
     model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
     _rev: int = PrivateAttr(default_factory=_next_revision)
@@ -107,6 +218,27 @@ class Model(BaseModel, metaclass=_FriendlyErrors):
             if type(self)._tracks_objects:
                 _object_generation[0] += 1
 
+    def model_copy(self, *, update: Mapping[str, Any] | None = None, deep: bool = False):
+        """A copy (``deep``: nested models and containers copied too). With
+        ``update``, the copy is a new model validated like one built from Python
+        (a bad value raises :class:`gloam.SceneError`), with a new revision; pydantic's
+        own ``model_copy`` skips validation and would keep the revision of a model
+        whose content it changed."""
+        copied = super().model_copy(deep=deep)
+        if not update:
+            return copied
+        cls = type(self)
+        try:
+            made = cls.model_validate({**copied.__dict__, **update})
+        except ValidationError as exc:
+            raise _scene_error(exc, cls.__name__) from None
+        private = {**copied.__pydantic_private__, "_rev": made.__pydantic_private__["_rev"]}
+        object.__setattr__(made, "__pydantic_private__", private)
+        object.__setattr__(
+            made, "__pydantic_fields_set__", copied.__pydantic_fields_set__ | set(update)
+        )
+        return made
+
     @model_validator(mode="before")
     @classmethod
     def _numbers_in_range(cls, data: Any) -> Any:
@@ -123,9 +255,16 @@ class Model(BaseModel, metaclass=_FriendlyErrors):
         return data
 
     @property
-    def revision(self) -> int:
-        """This model's revision (see the class docstring); nested models have their own."""
-        return self.__pydantic_private__["_rev"]
+    def revision(self):
+        """A hashable key of this model's content, nested models' included: it
+        changes whenever the content changes (see the class docstring). An int
+        for models without nested models or containers, else a tuple."""
+        rev = self.__pydantic_private__["_rev"]
+        names = _deep_fields(type(self))
+        if not names:
+            return rev
+        d = self.__dict__
+        return (rev, *[_state(d[n]) for n in names])
 
 
 #: the largest magnitude of any number in a scene (finite, and squares of
@@ -691,7 +830,7 @@ class Scene(Model):
         if len(lit) > MAX_LIGHTS:
             raise ValueError(f"at most {MAX_LIGHTS} non-ambient lights, got {len(lit)}")
         names = [o.name for o in self.objects if o.name is not None]
-        dup = {n for n in names if names.count(n) > 1}
+        dup = {n for n, k in Counter(names).items() if k > 1}
         if dup:
             raise ValueError(f"object names must be unique; repeated: {', '.join(sorted(dup))}")
         known = set(names)
@@ -714,6 +853,19 @@ class Scene(Model):
                         f"(mesh {rec.mesh!r}; planar shadows need a 'plane' receiver)"
                     )
         return self
+
+    def check(self) -> None:
+        """Check what no single assignment does: the references between the
+        scene's parts after its lists were edited in place (``scene.objects.pop(i)``
+        leaving a child whose parent is gone, a repeated name, a planar receiver
+        removed). Raises :class:`gloam.SceneError`; the renderer calls it before a
+        frame whenever the lists changed."""
+        from .errors import SceneError
+
+        try:
+            self._check()
+        except ValueError as exc:
+            raise SceneError(f"{self.source}: {exc}") from None
 
     def to_toml(self) -> str:
         """The scene as scene-file text: keys that differ from their defaults, file

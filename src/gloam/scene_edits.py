@@ -100,7 +100,10 @@ def with_map_filter(scene: Scene, filter_: str) -> Scene:
     for light in s.lights:
         sh = getattr(light, "shadow", None)
         if sh is not None and sh.technique == "map":
-            light.shadow = sh.model_copy(update={"filter": filter_})
+            update: dict[str, object] = {"filter": filter_}
+            if filter_ in ("pcf", "pcss"):
+                update["samples"] = min(sh.samples, MAX_TAPS)
+            light.shadow = sh.model_copy(update=update)
     return s
 
 

@@ -25,8 +25,8 @@ import numpy as np
 from ..colors import srgb_to_linear
 from ..constants import OBJECT_DOUBLE_SIDED, OBJECT_FOG, OBJECT_RECEIVE_SHADOWS
 from ..errors import GloamError, SceneError
-from ..meshes import MeshPart, fit_matrix, is_trimesh, trimesh_content
-from ..scene import object_generation
+from ..meshes import MeshPart, fit_matrix
+from ..scene import generation_tracked, object_generation
 from ..shaderlib import Plug
 from ..transforms import trs_many
 
@@ -254,7 +254,7 @@ class DrawTable:
         self._children: dict[int, list[int]] = {}
         self._quick: tuple | None = None
         self._objects: list = []
-        self._has_trimesh = False
+        self._tracked = False
         #: names of the features with per-frame work on some draw
         self.dynamic_features: set[str] = set()
 
@@ -277,29 +277,24 @@ class DrawTable:
     # --- change tracking --------------------------------------------------------------
 
     def _prints(self, objs) -> list:
-        """Per object: its and its material's revisions (and a trimesh's content)."""
-        out = [
-            (o.__pydantic_private__["_rev"], o.material.__pydantic_private__["_rev"]) for o in objs
-        ]
-        for k, o in enumerate(objs):
-            if type(o.mesh) is not str and is_trimesh(o.mesh):  # changes without revisions
-                out[k] = (*out[k], trimesh_content(o.mesh))
-        return out
+        """Per object: its revision (its material's and its mesh's content included)."""
+        return [o.revision for o in objs]
 
     def sync(self, scene) -> None:
         """Bring the table up to date with ``scene`` (cheap when nothing changed:
-        no model changed anywhere since the last sync and the objects are the same
-        ones, in the same order, none of them a trimesh object, which can change
-        without a revision)."""
+        no object or material changed anywhere since the last sync, the objects
+        are the same ones in the same order, and every change to them bumps the
+        generation (not so for a trimesh mesh, which changes in place): else the
+        objects' revisions are compared)."""
         objs = scene.objects
         structure = (len(objs), str(scene.base_dir), scene.source)
         quick = (object_generation(), id(objs), structure)
-        if quick == self._quick and not self._has_trimesh:
+        if quick == self._quick and self._tracked:
             if all(a is b for a, b in zip(objs, self._objects, strict=True)):
                 return
         self._quick = quick
         self._objects = list(objs)
-        self._has_trimesh = any(type(o.mesh) is not str for o in objs)
+        self._tracked = all(generation_tracked(o) for o in objs)
         fp = self._prints(objs)
         if structure == self._structure and fp == self._fingerprint:
             return

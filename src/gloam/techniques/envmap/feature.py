@@ -61,7 +61,7 @@ class EnvMapFeature(Feature):
                 obj = scene.objects[i]
                 g = self.textures.dynamic((i, id(b.mesh)), frame, centre, size, exclude=i,
                                           update=m.env_update,
-                                          identity=(obj.revision, m.revision))  # fmt: skip
+                                          identity=obj.revision)  # fmt: skip
                 u = {
                     "u_env_rotation": np.eye(3),
                     "u_env_view": np.ascontiguousarray(view[:3, :3]),
