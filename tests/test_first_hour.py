@@ -101,14 +101,20 @@ def test_samples_must_be_a_power_of_two_the_gl_supports(tmp_path, renderer):
     allowed = renderer.allowed_samples()
     assert allowed[0] == 1 and all(b == 2 * a for a, b in zip(allowed, allowed[1:], strict=False))
     assert allowed[-1] <= renderer.ctx.max_samples < 2 * allowed[-1]
+    # the flag is named when the flag set the samples, the scene key when the file did
     p = run("render", REF, "-o", out, "--width", "32", "--height", "18", "--samples", "3")
-    one_line_error(p, "render.samples: 3 is not a power of two", "allowed here: 1, 2")
+    one_line_error(p, "--samples: 3 is not a power of two", "allowed here: 1, 2")
+    assert "render.samples" not in p.stderr
     toml = tmp_path / "s.toml"
     toml.write_text("[render]\nsamples = 3\n")
     one_line_error(run("render", str(toml), "-o", out), "render.samples", "power of two")
     too_many = str(allowed[-1] * 2)
     p = run("render", REF, "-o", out, "--width", "32", "--height", "18", "--samples", too_many)
-    one_line_error(p, f"render.samples: {too_many} exceeds this GL's maximum")
+    one_line_error(p, f"--samples: {too_many} exceeds this GL's maximum")
+    toml.write_text(f"[render]\nsamples = {too_many}\n")
+    one_line_error(run("render", str(toml), "-o", out), f"render.samples: {too_many} exceeds")
+    p = run("animate", REF, "-o", str(tmp_path / "a.gif"), "--frames", "1", "--samples", too_many)
+    one_line_error(p, f"--samples: {too_many} exceeds this GL's maximum")
     with pytest.raises(gloam.GloamError, match="allowed here"):
         renderer.render(scene(), width=8, height=8, samples=int(too_many))
 

@@ -143,7 +143,7 @@ def _size_of(png: Path) -> tuple[int, int] | None:
 
 
 def _frame_size(scene: Scene, width, height) -> tuple[int, int]:
-    return (int(width or scene.render.width), int(height or scene.render.height))
+    return scene.render.frame_size(width or None, height or None)
 
 
 def frame_path(folder: Path, k: int) -> Path:

@@ -158,8 +158,7 @@ def compare(
         )
     say = progress or (lambda _msg: None)
     i = pick_light(scene, light_index)
-    w = int(width or scene.render.width)
-    h = int(height or scene.render.height)
+    w, h = scene.render.frame_size(width or None, height or None)
     kw = {"width": w, "height": h}
     say(f"reference: light {i}, {reference_samples} samples/pixel")
     ref_scene = with_technique(scene, i, "raytraced")

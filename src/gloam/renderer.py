@@ -538,8 +538,7 @@ class Renderer:
 
     def _settings(self, scene, width, height, samples, aovs: bool = False
                   ) -> tuple[int, int, int]:  # fmt: skip
-        w = int(scene.render.width if width is None else width)
-        h = int(scene.render.height if height is None else height)
+        w, h = scene.render.frame_size(width, height)
         s = int(scene.render.samples if samples is None else samples)
         src = scene.source
         if w < 1 or h < 1 or s < 1:
@@ -547,14 +546,20 @@ class Renderer:
         limit = self.max_texture_size
         if w > limit or h > limit:
             raise GloamError(f"{src}: image size {w}x{h} exceeds this GL's maximum of {limit}")
-        allowed = self.allowed_samples()
-        if s not in allowed:
-            what = "exceeds this GL's maximum" if s > allowed[-1] else "is not a power of two"
-            raise GloamError(
-                f"{src}: render.samples: {s} {what} (allowed here: {', '.join(map(str, allowed))})"
-            )
+        where = f"{src}: render.samples" if samples is None else "samples"
+        self.check_samples(s, where)
         self._check_target_memory(src, w, h, s, aovs)
         return w, h, s
+
+    def check_samples(self, samples: int, where: str = "samples") -> None:
+        """A GloamError naming ``where`` (a scene key, a flag) unless this GL can
+        render ``samples`` MSAA samples."""
+        allowed = self.allowed_samples()
+        if samples not in allowed:
+            what = "exceeds this GL's maximum" if samples > allowed[-1] else "is not a power of two"
+            raise GloamError(
+                f"{where}: {samples} {what} (allowed here: {', '.join(map(str, allowed))})"
+            )
 
     def _check_target_memory(self, src, w: int, h: int, s: int, aovs: bool) -> None:
         need, limit = target_bytes(w, h, s, aovs), max_target_bytes()
@@ -614,7 +619,13 @@ class Renderer:
         for i, gpu, model in self.table.entries():
             obj = objs[i]
             if isinstance(obj.mesh, str) and obj.mesh in PRIMITIVES:
-                continue  # imported models only: a room built of primitives is on purpose
+                if _inside_primitive(obj, model, eye):
+                    warn(
+                        f"{scene.source}: objects[{i}]: the camera is inside this {obj.mesh} "
+                        "(its faces are seen from the inside; the camera's near plane "
+                        "cuts them): is that meant?"
+                    )
+                continue
             lo, hi = gpu.part.bounds()
             corners = np.array(
                 [[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
@@ -806,6 +817,28 @@ class Renderer:
             vis = np.frombuffer(tex.read(), "f4").reshape(h, w)[::-1]
             out[f"visibility{index}"] = np.where(covered, vis, 1.0).astype("f4")
         return out
+
+
+def _inside_primitive(obj, model: np.ndarray, eye: np.ndarray) -> bool:
+    """Whether ``eye`` (world space) is inside a closed primitive's volume (the
+    primitive's own shape in object space, not its bounding box; a plane has
+    no volume)."""
+    try:
+        p = np.linalg.solve(model, np.append(eye, 1.0))[:3]
+    except np.linalg.LinAlgError:
+        return False
+    x, y, z = (float(v) for v in p)
+    if obj.mesh == "cube":
+        return max(abs(x), abs(y), abs(z)) < 0.5 * (obj.size or 1.0)
+    if obj.mesh == "sphere":
+        return x * x + y * y + z * z < (obj.radius or 0.5) ** 2
+    if obj.mesh == "cylinder":
+        r, h = obj.radius or 0.5, obj.height or 1.0
+        return x * x + z * z < r * r and abs(y) < h / 2
+    if obj.mesh == "torus":
+        big, tube = obj.radius or 1.0, obj.tube or 0.25
+        return (np.hypot(x, z) - big) ** 2 + y * y < tube * tube
+    return False
 
 
 def linear_background(scene) -> tuple[float, float, float]:

@@ -329,6 +329,20 @@ class RenderSettings(Model):
         8.0, ge=1.0, le=16.0, description="texture anisotropic filtering (1 = trilinear only)"
     )
 
+    def frame_size(self, width: int | None = None, height: int | None = None) -> tuple[int, int]:
+        """The image size for a frame: the settings' own, or ``width`` and/or
+        ``height`` given instead. Given one of them only, the other keeps the
+        settings' aspect ratio (rounded, at least 1); given both, the frame has
+        that size (a perspective camera's vertical field of view holds, the
+        horizontal follows)."""
+        if width is None and height is None:
+            return int(self.width), int(self.height)
+        if height is None:
+            return int(width), max(1, round(int(width) * self.height / self.width))
+        if width is None:
+            return max(1, round(int(height) * self.width / self.height)), int(height)
+        return int(width), int(height)
+
     @field_validator("samples")
     @classmethod
     def _power_of_two(cls, v: int) -> int:

@@ -121,10 +121,18 @@ def read_toml(path: str | Path, what: str = "scene file", error=SceneError) -> d
         raise error(f"{path}: invalid TOML: nested too deeply") from None
 
 
-def load_scene(path: str | Path) -> Scene:
-    """Read and validate a TOML scene file. Raises :class:`SceneError`."""
+def load_scene(path: str | Path, overrides: dict | None = None) -> Scene:
+    """Read and validate a TOML scene file. Raises :class:`SceneError`.
+
+    ``overrides``: {dotted key: value} set in the file's data before it is
+    validated, the keys of a batch job's overrides (``lights[1].shadow.filter``,
+    ``objects.NAME.position``, ``camera.orbit``; see :mod:`gloam.batch.jobs`)."""
     path = Path(path)
     data = read_toml(path)
+    if overrides:
+        from .batch.jobs import apply_overrides
+
+        data = apply_overrides(data, overrides, f"{path}: --set")
     return scene_from_dict(data, source=str(path), base_dir=path.resolve().parent)
 
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..errors import GloamError
-from .common import device_options, frame_options, positive, quiet
+from .common import device_options, frame_options, positive, quiet, set_option, set_overrides
 
 
 def add_parsers(sub) -> None:
@@ -24,6 +24,7 @@ def add_parsers(sub) -> None:
         help="circle the camera about its target by DEGREES over the animation",
     )
     frame_options(a)
+    set_option(a)
     quiet(a, "no progress bar")
     device_options(a)
     a.set_defaults(handler=run)
@@ -39,9 +40,11 @@ def run(args) -> int:
     check_output(args.output)
     if args.fps is not None and not 0 < args.fps <= 240:
         raise GloamError(f"--fps: expected a value in (0, 240], got {args.fps}")
-    scene = apply_fog_override(load_scene(args.scene), args.fog)
+    scene = apply_fog_override(load_scene(args.scene, set_overrides(args)), args.fog)
     n = args.frames or (scene.animation.frames if scene.animation else 48)
     with Renderer() as r, Progress(n, "animate", args.quiet) as bar:
+        if args.samples is not None:
+            r.check_samples(args.samples, "--samples")
         result = animate(
             r,
             scene,

@@ -123,3 +123,37 @@ def frame_options(p: argparse.ArgumentParser) -> None:
         choices=("none", "linear", "exp", "exp2", "height", "volumetric"),
         help="override the scene's fog mode (its other [fog] keys kept; none: no fog)",
     )
+
+
+def key_value(text: str) -> tuple[str, object]:
+    """``KEY=VALUE``: VALUE read as a TOML value (``0.5``, ``[1, 2, 3]``,
+    ``true``, ``"x"``), else taken as a string (``msm``)."""
+    from ..scene_file import tomllib
+
+    key, sep, value = text.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    try:
+        parsed = tomllib.loads(f"v = {value.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        parsed = value.strip()
+    return key, parsed
+
+
+def set_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--set",
+        type=key_value,
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="set a scene key before the scene is validated (repeatable; the dotted keys of "
+        "batch overrides: lights[1].shadow.filter=msm, objects.ball.position=[0,1,0], "
+        "fog.density=0.1, camera.orbit=30)",
+    )
+
+
+def set_overrides(args) -> dict:
+    """The ``--set`` pairs as an overrides table (a key set twice: the last wins)."""
+    return dict(getattr(args, "set", None) or [])

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .common import device_options, name_list, positive, quiet
+from .common import device_options, name_list, positive, quiet, set_option, set_overrides
 
 
 def _techniques() -> tuple[str, ...]:
@@ -41,6 +41,7 @@ def add_parsers(sub) -> None:
     c.add_argument("--width", type=positive, help="image width (default: the scene's)")
     c.add_argument("--height", type=positive, help="image height (default: the scene's)")
     c.add_argument("--json", action="store_true", help="print the table as JSON")
+    set_option(c)
     quiet(c, "no progress lines")
     device_options(c)
     c.set_defaults(handler=run)
@@ -56,7 +57,7 @@ def run(args) -> int:
     from ..scene_file import load_scene
 
     out = check_output_path(args.output)
-    scene = load_scene(args.scene)
+    scene = load_scene(args.scene, set_overrides(args))
     techniques = args.techniques or TECHNIQUES
     bar = Progress(len(techniques) + 1, "compare", args.quiet, unit="step")
 

@@ -5,7 +5,15 @@ from __future__ import annotations
 import sys
 import time
 
-from .common import device_options, frame_options, name_list, positive, quiet
+from .common import (
+    device_options,
+    frame_options,
+    name_list,
+    positive,
+    quiet,
+    set_option,
+    set_overrides,
+)
 
 
 def _aov_names() -> tuple[str, ...]:
@@ -27,6 +35,7 @@ def add_parsers(sub) -> None:
         help="also write buffers: comma list of depth, normal, albedo, position, visibility, id "
         "(OUT.NAME.npy float data and OUT.NAME.png preview)",
     )
+    set_option(r)
     quiet(r)
     profile_option(r)
     device_options(r)
@@ -34,6 +43,7 @@ def add_parsers(sub) -> None:
     d = sub.add_parser("demo", help="render the built-in demo scene")
     d.add_argument("-o", "--output", default="gloam-demo.png", help="output image")
     frame_options(d)
+    set_option(d)
     quiet(d)
     profile_option(d)
     device_options(d)
@@ -53,8 +63,9 @@ def profile_option(p) -> None:
     )
 
 
-def demo_scene():
-    """The built-in demo scene shipped in the package."""
+def demo_scene(overrides: dict | None = None):
+    """The built-in demo scene shipped in the package (``overrides``: as
+    :func:`gloam.load_scene`'s)."""
     from importlib import resources
     from pathlib import Path
 
@@ -62,7 +73,12 @@ def demo_scene():
 
     data = resources.files("gloam").joinpath("data")
     text = data.joinpath("demo.toml").read_text(encoding="utf-8")
-    return scene_from_dict(tomllib.loads(text), source="<built-in demo>", base_dir=Path(str(data)))
+    values = tomllib.loads(text)
+    if overrides:
+        from ..batch.jobs import apply_overrides
+
+        values = apply_overrides(values, overrides, "<built-in demo>: --set")
+    return scene_from_dict(values, source="<built-in demo>", base_dir=Path(str(data)))
 
 
 def render_to(scene, args, aovs, out) -> None:
@@ -79,6 +95,8 @@ def render_to(scene, args, aovs, out) -> None:
         if getattr(light, "shadow", None) is not None and light.shadow.technique == "raytraced"
     ]
     with Renderer() as r:
+        if args.samples is not None:
+            r.check_samples(args.samples, "--samples")
         if traced and not args.quiet:
             from ..progress import Progress
 
@@ -114,7 +132,7 @@ def run_render(args) -> int:
     from ..scene_file import load_scene
 
     out = check_outputs(args.output, args.aov)
-    scene = load_scene(args.scene)
+    scene = load_scene(args.scene, set_overrides(args))
     render_to(scene, args, args.aov, out)
     return 0
 
@@ -122,5 +140,5 @@ def run_render(args) -> int:
 def run_demo(args) -> int:
     from ..outputs import check_outputs
 
-    render_to(demo_scene(), args, [], check_outputs(args.output))
+    render_to(demo_scene(set_overrides(args)), args, [], check_outputs(args.output))
     return 0
