@@ -16,6 +16,7 @@ nav:
       - Environment maps: guide/environment-maps.md
       - Normal maps: guide/normal-maps.md
       - Scene format: scene-format.md
+      - Conventions: conventions.md
       - Batch rendering: batch.md
       - Choosing the GPU: devices.md
   - Lecture companion:

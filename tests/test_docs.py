@@ -5,9 +5,21 @@ references cover the code."""
 
 from __future__ import annotations
 
+import argparse
 import importlib.util
 import inspect
+import os
 import re
+import shutil
+import subprocess
+import sys
+import textwrap
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pytest
 
 import gloam
 
@@ -55,3 +67,296 @@ def test_generated_references_cover_the_code():
         "gloam envmap convert",
     ):
         assert f"## `{cmd}`" in cli or f"### `{cmd}`" in cli, cmd
+
+
+# --- every snippet of the README and the docs runs, as written -------------------------
+#
+# Every fenced ```sh / ```bash / ```shell / ```console / ```python block of README.md
+# and docs/**/*.md (docs/generated/ excepted: the hook writes it; its gallery's
+# commands are checked below) runs here, each in a fresh temporary folder that
+# holds a copy of examples/ (and of any other top-level folder of the repository
+# the block names, as in `benchmarks/`), with `gloam` and `python` on PATH being
+# this interpreter and this checkout's gloam. Relative paths work as they do in a
+# clone, and every output lands in the temporary folder. In a ```console block
+# the lines that start with `$ ` are the commands. A `gloam` line in a block of
+# no language (or ```text) is a command too, unless it is a usage synopsis
+# (`[--flag ...]`, CAPITALISED placeholders such as SCENE.toml): then its command
+# and each flag it names must be ones the parser knows.
+#
+# HTML comments right before a block (a reader of the page does not see them)
+# change what happens to it:
+#   <!-- not-run: REASON -->   not run (installs, ./dev, a window, a long benchmark)
+#   <!-- file: NAME -->        a scene or data block: written as NAME into the
+#                              folder of every block of the page that runs
+#   <!-- exit: 0 or 2 (why) -->  the exit codes the commands may end with (default 0)
+# No block is run with other sizes or samples than written: a snippet is kept quick
+# by its own flags (`--width`, `--height`) or its scene.
+
+DOC_PAGES = [REPO / "README.md"] + sorted(
+    p for p in (REPO / "docs").rglob("*.md") if "generated" not in p.relative_to(REPO).parts
+)
+RUNNERS = {"sh": "shell", "bash": "shell", "shell": "shell", "console": "console",
+           "python": "python", "py": "python"}  # fmt: skip
+MARKERS = ("not-run", "file", "exit")
+_FENCE = re.compile(r"^(\s*)(`{3,}|~{3,})\s*([\w+-]*)")
+_MARK = re.compile(r"^\s*<!--\s*([a-z][a-z-]*)\s*:\s*(.*?)\s*-->\s*$")
+_GLOAM_LINE = re.compile(r"^\s*(?:\$\s+)?gloam(?:\s|$)")
+#: top-level folders of the repository a snippet may name by relative path
+_TOP_DIRS = sorted(
+    p.name
+    for p in REPO.iterdir()
+    if p.is_dir() and not p.name.startswith(".") and p.name not in ("build", "site", "dist")
+)
+
+
+@dataclass
+class Block:
+    page: Path
+    line: int  # 1-based line of the opening fence
+    lang: str
+    text: str
+    marks: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def where(self) -> str:
+        page = self.page.relative_to(REPO) if self.page.is_relative_to(REPO) else self.page.name
+        return f"{page}:{self.line}"
+
+    @property
+    def runner(self) -> str | None:
+        """How the block runs: shell, console, python, gloam-lines; None: not a snippet."""
+        if self.lang in RUNNERS:
+            return RUNNERS[self.lang]
+        if self.lang in ("", "text") and any(_GLOAM_LINE.match(x) for x in self.text.splitlines()):
+            return "gloam-lines"
+        return None
+
+
+def doc_blocks(page: Path) -> list[Block]:
+    """The fenced blocks of a Markdown page, with the marker comments before each."""
+    lines = page.read_text().splitlines()
+    out, i = [], 0
+    while i < len(lines):
+        m = _FENCE.match(lines[i])
+        if not m:
+            i += 1
+            continue
+        indent, fence, lang = m.groups()
+        close = re.compile(rf"^\s*{re.escape(fence[0])}{{{len(fence)},}}\s*$")
+        j = i + 1
+        while j < len(lines) and not close.match(lines[j]):
+            j += 1
+        body = [x[len(indent) :] if x.startswith(indent) else x.lstrip() for x in lines[i + 1 : j]]
+        marks, k = {}, i - 1
+        while k >= 0 and (not lines[k].strip() or _MARK.match(lines[k])):
+            if lines[k].strip():
+                key, value = _MARK.match(lines[k]).groups()
+                marks[key] = value
+            k -= 1
+        out.append(Block(page, i + 1, lang.lower(), textwrap.dedent("\n".join(body)) + "\n", marks))
+        i = j + 1
+    return out
+
+
+def snippets(blocks: list[Block]) -> list[Block]:
+    """The blocks that run: every snippet not marked not-run."""
+    return [b for b in blocks if b.runner and "not-run" not in b.marks]
+
+
+ALL_BLOCKS = [b for page in DOC_PAGES for b in doc_blocks(page)]
+SNIPPETS = snippets(ALL_BLOCKS)
+
+
+def _commands(block: Block) -> list[str]:
+    """The command lines of a console or no-language block (continuations joined)."""
+    cmds: list[str] = []
+    for raw in block.text.splitlines():
+        line = raw.strip()
+        if block.runner == "console":
+            if line.startswith("$ "):
+                cmds.append(line[2:].strip())
+        elif _GLOAM_LINE.match(line):
+            cmds.append(line.removeprefix("$ ").strip())
+        elif cmds and raw[:1].isspace() and line:  # an indented continuation
+            cmds[-1] += " " + line
+    return cmds
+
+
+def _is_synopsis(cmd: str) -> bool:
+    """A usage line: optional parts in brackets or CAPITALISED placeholders (SCENE.toml)."""
+    return re.search(r"\[-|(?<![\w./-])[A-Z][A-Z0-9_]+(?:\.[a-z]+)?(?![\w.-])", cmd) is not None
+
+
+def _exit_codes(block: Block) -> set[int]:
+    spec = block.marks.get("exit")
+    return {int(c) for c in re.findall(r"\d+", spec.split("(")[0])} if spec else {0}
+
+
+def _sandbox(tmp_path: Path, block: Block) -> tuple[Path, dict[str, str], set[str]]:
+    """A fresh working folder for ``block``, the environment to run it in and the
+    names of what the folder held before it ran."""
+    work = tmp_path / "work"
+    work.mkdir(parents=True)
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
+    for name in _TOP_DIRS:
+        if name == "examples" or re.search(rf"(?<![\w./-]){re.escape(name)}/", block.text):
+            shutil.copytree(REPO / name, work / name, ignore=ignore)
+    for b in doc_blocks(block.page):
+        if "file" in b.marks:
+            (work / b.marks["file"]).write_text(b.text)
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    for name, args in (("gloam", '-m gloam "$@"'), ("python", '"$@"'), ("python3", '"$@"')):
+        shim = bin_dir / name
+        shim.write_text(f'#!/bin/sh\nexec "{sys.executable}" {args}\n')
+        shim.chmod(0o755)
+    src = str(Path(gloam.__file__).resolve().parents[1])  # the gloam these tests import
+    env = dict(os.environ)
+    env["PATH"] = f"{bin_dir}{os.pathsep}{env.get('PATH', '')}"
+    env["PYTHONPATH"] = os.pathsep.join(x for x in (src, env.get("PYTHONPATH")) if x)
+    return work, env, {p.name for p in work.iterdir()}
+
+
+def _run(argv: list[str], work: Path, env: dict, block: Block, what: str) -> None:
+    p = subprocess.run(argv, cwd=work, env=env, capture_output=True, text=True, timeout=600)
+    allowed = _exit_codes(block)
+    assert p.returncode in allowed, (
+        f"{block.where}: {what} exited with {p.returncode} (expected {sorted(allowed)}); "
+        "mark the block <!-- not-run: why --> only if it must not run here\n"
+        f"--- stdout\n{p.stdout[-3000:]}\n--- stderr\n{p.stderr[-3000:]}"
+    )
+
+
+@pytest.mark.parametrize("block", SNIPPETS, ids=lambda b: b.where)
+def test_doc_snippet_runs_as_written(block, tmp_path):
+    work, env, before = _sandbox(tmp_path, block)
+    start = time.time() - 1
+    if block.runner == "shell":
+        _run(["bash", "-e", "-o", "pipefail", "-c", block.text], work, env, block, "the block")
+    elif block.runner == "python":
+        script = tmp_path / "snippet.py"
+        script.write_text(block.text)
+        _run([sys.executable, str(script)], work, env, block, "the block")
+    else:
+        cmds = _commands(block)
+        assert cmds, f"{block.where}: no command found"
+        for cmd in cmds:
+            if block.runner == "gloam-lines" and _is_synopsis(cmd):
+                _check_flags(cmd, block.where)
+            else:
+                _run(["bash", "-e", "-o", "pipefail", "-c", cmd], work, env, block, repr(cmd))
+    # what the block wrote lies in its folder, nothing of it in the repository
+    made = {p.name for p in work.iterdir()} - before
+    litter = [n for n in made if (REPO / n).exists() and (REPO / n).stat().st_mtime >= start]
+    assert not litter, f"{block.where} wrote into the repository: {litter}"
+
+
+def test_doc_markers_are_known_and_give_reasons():
+    for b in ALL_BLOCKS:
+        for key, value in b.marks.items():
+            assert key in MARKERS, f"{b.where}: unknown marker {key!r} (known: {MARKERS})"
+            assert value, f"{b.where}: <!-- {key}: --> needs its value (a reason, a name)"
+        if "file" in b.marks:
+            assert "/" not in b.marks["file"] and b.runner is None, b.where
+        if "exit" in b.marks:
+            assert _exit_codes(b), b.where
+        if "not-run" in b.marks:
+            assert b.runner, f"{b.where}: not-run on a block that would not run anyway"
+
+
+def test_an_unmarked_failing_snippet_fails_and_a_marked_one_is_left_out(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text("Text.\n\n```sh\ngloam render missing.toml -o a.png\n```\n\n"
+                    "<!-- not-run: a window -->\n```bash\ngloam view x.toml\n```\n\n"
+                    "```\ngloam info --no-such-flag\n```\n\n"
+                    "```\ngloam render SCENE.toml -o OUT.png [--no-such-flag]\n```\n")  # fmt: skip
+    blocks = doc_blocks(page)
+    assert [b.runner for b in blocks] == ["shell", "shell", "gloam-lines", "gloam-lines"]
+    runs = snippets(blocks)
+    assert [b.line for b in runs] == [3, 12, 16]
+    for n, b in enumerate(runs):
+        with pytest.raises(AssertionError, match="exited with 2|has no"):
+            test_doc_snippet_runs_as_written(b, tmp_path / str(n))
+
+
+def test_the_docs_snippets_are_found():
+    """The extractor sees the pages' snippets (a parser that found none would pass
+    every run above): the README's Python API block and the index page's scene among them."""
+    by_page = {}
+    for b in SNIPPETS:
+        by_page.setdefault(b.page.name, set()).add(b.runner)
+    assert {"shell", "python"} <= by_page["README.md"]
+    assert {"shell", "python"} <= by_page["index.md"]
+    assert "console" in by_page["devices.md"]
+    readme = [b for b in SNIPPETS if b.page.name == "README.md" and b.runner == "python"]
+    assert any("gloam.Renderer()" in b.text for b in readme)
+    assert any(b.marks.get("file") == "first.toml" for b in ALL_BLOCKS)
+    assert len(SNIPPETS) >= 10
+
+
+# --- documented flags are the parser's ------------------------------------------------
+
+
+def _parser_for(words: list[str]) -> tuple[argparse.ArgumentParser, list[str]]:
+    from gloam.cli import build_parser
+
+    p, path = build_parser(), []
+    for w in words:
+        sub = next((a for a in p._actions if isinstance(a, argparse._SubParsersAction)), None)  # noqa: SLF001
+        if sub is None or w not in sub.choices:
+            break
+        p, path = sub.choices[w], path + [w]
+    return p, path
+
+
+def _check_flags(cmd: str, where: str) -> None:
+    words = cmd.split()
+    assert words[0] == "gloam", (where, cmd)
+    parser, path = _parser_for(words[1:])
+    assert path or words[1:2] == [] or words[1].startswith("-"), f"{where}: no command {cmd!r}"
+    known = {s for a in parser._actions for s in a.option_strings}  # noqa: SLF001
+    flags = re.findall(r"(?<![\w-])(--?[a-zA-Z][\w-]*)", cmd)
+    unknown = [f for f in flags if f.split("=")[0] not in known]
+    assert not unknown, f"{where}: `gloam {' '.join(path)}` has no {unknown}: {cmd}"
+
+
+def test_gallery_commands_name_real_scenes_and_flags():
+    hook = _hook()
+    for path in hook.gallery_scenes():
+        for cmd in hook.example_caption(path)[1]:
+            cmd = cmd.split("  #")[0].strip()
+            scene = next(w for w in cmd.split() if w.startswith("examples/"))
+            assert (REPO / scene).is_file(), (path.name, cmd)
+            if cmd.startswith("gloam "):
+                _check_flags(cmd, path.name)
+
+
+# --- the gallery ---------------------------------------------------------------------
+
+
+def test_gallery_captions_are_whole_sentences_and_pictures_use_the_scenes_samples(tmp_path):
+    """Each caption is its scene comment's whole prose (not its first line, cut
+    mid-sentence), and each picture is rendered at the scene's own samples."""
+    hook = _hook()
+    asked = []
+
+    class Recorder:  # a renderer that notes the samples it is asked for
+        def render(self, scene, width, height, samples=None):
+            asked.append(samples)
+            return np.zeros((height, width, 3), np.uint8)
+
+    page = hook.gallery(Recorder(), 0.25, out=tmp_path)
+    scenes = hook.gallery_scenes()
+    assert asked == [gloam.load_scene(p).render.samples for p in scenes]
+    assert len(scenes) >= 13 and max(asked) > 1
+    assert "samples 1" not in page
+    for path in scenes:
+        caption, commands = hook.example_caption(path)
+        assert caption[-1] in ".!?" or (caption.endswith(":") and commands), (path.name, caption)
+        assert caption in page, path.name
+        prose = [ln[1:].strip() for ln in path.read_text().splitlines()
+                 if ln.startswith("# ") and not ln.startswith("#   ")]  # fmt: skip
+        words, said = " ".join(prose).split(), caption.split()
+        rest = words[len(said) :]
+        assert words[: len(said)] == said and (not rest or rest[0] == "Render:"), path.name
+        assert commands, f"{path.name}: its comment names no command that renders it"

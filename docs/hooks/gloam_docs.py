@@ -4,7 +4,8 @@ cannot drift from it (written under docs/generated/, which git ignores):
 - the scene-file reference, from the scene model's fields, defaults and
   descriptions (gloam.scene);
 - the CLI reference, from the argument parser (gloam.cli.build_parser);
-- the gallery, rendering every scene of examples/ (small, samples 1);
+- the gallery, rendering every scene of examples/ (small, at each scene's own
+  samples), captioned with the scene file's leading comment;
 - the lecture companion, one page per gloam.lecture.PAGES entry with its
   numbers computed and its pictures rendered.
 
@@ -14,6 +15,7 @@ GLOAM_DOCS_FAST=1 renders the pictures at half size (a quick local build).
 from __future__ import annotations
 
 import os
+import re
 import typing
 from pathlib import Path
 
@@ -160,26 +162,64 @@ def cli_reference() -> str:
 
 # --- gallery ---------------------------------------------------------------------------------
 
+#: a sentence of an example's comment that only says how to render it
+_RENDER_SENTENCE = re.compile(r"\s*Render:\s*(?=gloam )")
+#: a command line's trailing remark: two or more spaces, then (what it does)
+_REMARK = re.compile(r"\s{2,}\((.*)\)\s*$")
 
-def gallery(renderer, scale: float) -> str:
+
+def gallery_scenes() -> list[Path]:
+    """The scenes the gallery shows: every example of examples/ and examples/fog/."""
+    return sorted((ROOT / "examples").glob("*.toml")) + sorted(
+        (ROOT / "examples" / "fog").glob("*.toml")
+    )
+
+
+def example_caption(path: Path) -> tuple[str, list[str]]:
+    """(caption, commands) of an example scene from its leading comment block.
+
+    The comment's prose lines (``# text``) are joined into the caption, whole;
+    its indented lines (``#   gloam ...``) and a closing ``Render: gloam ...``
+    sentence are the commands that render it, a trailing ``(remark)`` turned
+    into a shell comment."""
+    prose: list[str] = []
+    commands: list[str] = []
+    for line in path.read_text().splitlines():
+        if not line.startswith("#"):
+            break
+        body = line[1:]
+        if body.startswith("   ") and body.strip():
+            cmd = body.strip()
+            commands.append(_REMARK.sub(lambda m: f"  # {m.group(1)}", cmd))
+        elif body.strip():
+            prose.append(body.strip())
+    text = " ".join(prose)
+    text, *render = _RENDER_SENTENCE.split(text, maxsplit=1)
+    return text.strip(), [r.strip() for r in render] + commands
+
+
+def gallery(renderer, scale: float, out: Path = OUT) -> str:
+    """The gallery page; its pictures are written to ``out/img``."""
     import gloam
 
     w, h = int(480 * scale), int(270 * scale)
-    scenes = sorted((ROOT / "examples").glob("*.toml")) + sorted(
-        (ROOT / "examples" / "fog").glob("*.toml")
-    )
     lines = ["# Gallery", "",
              f"Every scene of `examples/`, rendered by gloam when this site was built ({w}x{h}, "
-             "samples 1). Render one yourself: `gloam render examples/NAME.toml -o out.png`.",
-             ""]  # fmt: skip
-    for path in scenes:
+             "at each scene's own samples). Render one yourself with the commands under "
+             "its picture.", ""]  # fmt: skip
+    (out / "img").mkdir(parents=True, exist_ok=True)
+    for path in gallery_scenes():
         rel = path.relative_to(ROOT)
         s = gloam.load_scene(path)
-        img = renderer.render(s, width=w, height=h, samples=1)
+        samples = s.render.samples
+        img = renderer.render(s, width=w, height=h, samples=samples)
         name = str(rel.with_suffix("")).replace("/", "-")
-        gloam.save_image(img, OUT / "img" / f"gallery-{name}.png")
-        first = (path.read_text().splitlines() or [""])[0].lstrip("# ").strip()
-        lines += [f"## `{rel}`", "", first, "", f"![{rel}](img/gallery-{name}.png)", ""]
+        gloam.save_image(img, out / "img" / f"gallery-{name}.png")
+        caption, commands = example_caption(path)
+        alt = f"{rel} ({samples} sample{'s' * (samples > 1)} per pixel)"
+        lines += [f"## `{rel}`", "", caption, "", f"![{alt}](img/gallery-{name}.png)", ""]
+        if commands:
+            lines += ["```sh", *commands, "```", ""]
     return "\n".join(lines)
 
 
