@@ -38,17 +38,23 @@ def test_setup_reinstalls_only_when_the_sources_change(tmp_path):
     fake.chmod(0o755)
     env = {**os.environ, "PYTHON": sys.executable}
 
+    said: list[str] = []
+
     def setup() -> int:
         p = subprocess.run([str(tree / "dev"), "setup"], cwd=tree, env=env,
                            capture_output=True, text=True, timeout=120)  # fmt: skip
         assert p.returncode == 0, p.stderr
+        said.append(p.stderr)
         return len(log.read_text().splitlines()) if log.exists() else 0
 
-    assert setup() == 1  # first time: installs
-    assert setup() == 1  # nothing changed: no pip
+    assert setup() == 1  # first time: installs, and says so before the long pip run
+    assert "installing gloam and its dependencies into .venv" in said[-1], said[-1]
+    assert setup() == 1  # nothing changed: no pip, and nothing said
+    assert said[-1] == "", said[-1]
     chunk = tree / "src" / "gloam" / "shaders" / "fog" / "fog.glsl"
     chunk.write_text(chunk.read_text() + "\n// changed\n")
     assert setup() == 2  # a shader changed: installs again
+    assert "the sources changed: reinstalling gloam" in said[-1], said[-1]
     assert setup() == 2
     Path(tree / "pyproject.toml").write_text((tree / "pyproject.toml").read_text() + "\n")
     assert setup() == 3
