@@ -34,7 +34,8 @@ def test_compare_cli_json_and_sheet(tmp_path, capsys):
     from PIL import Image
 
     sheet = np.asarray(Image.open(out))
-    assert sheet.shape[1] == 5 * 160 and sheet.shape[0] > 2 * 90
+    # five panels in three columns of 160 (6 pixels apart), two rows of cells
+    assert sheet.shape[1] == 3 * 160 + 2 * 6 and sheet.shape[0] > 4 * 90
 
 
 def test_compare_table_prints_each_technique(tmp_path, capsys):
@@ -84,3 +85,23 @@ def test_compare_errors_exit_2(tmp_path):
     assert p.returncode == 2 and "--light 0: expected the index of a non-ambient light" in p.stderr
     assert "Traceback" not in p.stderr
     assert not list(tmp_path.iterdir())
+
+
+def test_the_sheet_is_a_grid_at_the_readmes_width_and_labels_the_rays(renderer):
+    """Nine panels (the reference and eight techniques) in three columns of 320
+    pixels, not one row 4 320 wide; the ray-traced panel says how many rays it
+    traced (fewer than the reference: its grain is charged to it)."""
+    from gloam.compare import TECHNIQUES
+
+    s = gloam.load_scene(EXAMPLE)
+    r = compare(renderer, s, list(TECHNIQUES), width=320, height=180, frames=1,
+                reference_samples=8)  # fmt: skip
+    sheet = contact_sheet(r)
+    assert sheet.shape[1] <= 1000 and sheet.shape[1] >= 900, sheet.shape
+    assert sheet.shape[0] > sheet.shape[1] * 0.6  # three rows of cells, not one
+    traced = [t for t in r.results if t.technique == "raytraced"][0]
+    light = s.lights[r.light_index]
+    assert traced.rays == (light.shadow.samples if light.radius > 0 else 1)
+    assert f"raytraced ({traced.rays} ray" in r.table()
+    assert r.as_dict()["techniques"][-1]["rays"] == traced.rays
+    assert "rays/pixel" in r.table().splitlines()[0]

@@ -29,6 +29,7 @@ from .scene import Scene
 from .scene_edits import with_technique
 from .techniques.shadows.family import soft_metrics
 from .techniques.shadows.metrics import compare_visibility
+from .techniques.shadows.raytraced import light_size
 
 TECHNIQUES = ("planar", "hard", "pcf", "pcss", "vsm", "evsm", "msm", "raytraced")
 
@@ -41,9 +42,20 @@ class TechniqueResult:
     image: np.ndarray | None
     difference: np.ndarray | None
     note: str = ""
+    #: raytraced: the rays per pixel it traced (the light's shadow.samples, or 1
+    #: for a light without a size), which its grain against the reference reflects
+    rays: int | None = None
+
+    @property
+    def label(self) -> str:
+        if self.rays is None:
+            return self.technique
+        return f"{self.technique} ({self.rays} ray{'s' * (self.rays > 1)})"
 
     def row(self) -> dict[str, object]:
         out: dict[str, object] = {"technique": self.technique, "ms": self.ms}
+        if self.rays is not None:
+            out["rays"] = self.rays
         out.update(self.metrics or {})
         if self.note:
             out["note"] = self.note
@@ -58,22 +70,29 @@ class Comparison:
     reference_samples: int
     reference: np.ndarray  # (H, W, 3) uint8 render with the reference visibility
     results: list[TechniqueResult] = field(default_factory=list)
+    #: whether the light has a size (a soft shadow): the reference then traces
+    #: reference_samples rays per pixel, else one
+    soft: bool = True
+
+    def reference_rays(self) -> str:
+        n = self.reference_samples if self.soft else 1
+        return f"{n} ray{'s' * (n > 1)}/pixel"
 
     def table(self) -> str:
         lines = [
             f"light {self.light_index}, {self.width}x{self.height}, reference: ray-traced "
-            f"({self.reference_samples} samples/pixel)",
+            f"({self.reference_rays()})",
             "| technique | ms/frame | IoU | MAE | false shadow | missed shadow | penumbra MAE "
             "| penumbra area | grain | bleed |",
             "|---|---|---|---|---|---|---|---|---|---|",
         ]
         for r in self.results:
             if r.metrics is None:
-                lines.append(f"| {r.technique} | - | - | - | - | - | - | - | - | - |  ({r.note})")
+                lines.append(f"| {r.label} | - | - | - | - | - | - | - | - | - |  ({r.note})")
                 continue
             m = r.metrics
             lines.append(
-                f"| {r.technique} | {r.ms:.1f} | {m['iou']:.4f} | {m['mae']:.4f} "
+                f"| {r.label} | {r.ms:.1f} | {m['iou']:.4f} | {m['mae']:.4f} "
                 f"| {100 * m['false_shadow_rate']:.3f} % | {100 * m['missed_shadow_rate']:.2f} % "
                 f"| {m['pen_mae']:.3f} | {m['area']:.2f} | {m['grain']:.3f} | {m['bleed']:.3f} |"
             )
@@ -85,6 +104,7 @@ class Comparison:
             "width": self.width,
             "height": self.height,
             "reference_samples": self.reference_samples,
+            "reference_rays": self.reference_samples if self.soft else 1,
             "techniques": [r.row() for r in self.results],
         }
 
@@ -170,7 +190,7 @@ def compare(
     ref_image = renderer.render(ref_scene, **kw)
     aov = renderer.render_aovs(scene, ["position", "normal"], **kw)
     mask = _judged_pixels(renderer, scene, i, aov, w, h)
-    out = Comparison(i, w, h, reference_samples, ref_image)
+    out = Comparison(i, w, h, reference_samples, ref_image, soft=light_size(scene.lights[i]) > 0)
     for t in techniques:
         s = with_technique(scene, i, t)
         if s is None:
@@ -190,7 +210,10 @@ def compare(
         )
         diff = difference_image(vis, ref_vis)
         diff[~mask] = (0, 0, 0)  # not judged
-        out.results.append(TechniqueResult(t, ms, metrics, image, diff))
+        rays = None
+        if t == "raytraced":
+            rays = s.lights[i].shadow.samples if out.soft else 1
+        out.results.append(TechniqueResult(t, ms, metrics, image, diff, rays=rays))
     return out
 
 
@@ -224,33 +247,42 @@ def _receiving_pixels(renderer, scene: Scene, w: int, h: int) -> np.ndarray:
     return np.isfinite(only) & (np.abs(only - full) <= 1e-4 * np.maximum(full, 1.0))
 
 
-def contact_sheet(comparison: Comparison, tile_width: int = 480) -> np.ndarray:
-    """(H, W, 3) uint8: renders on the top row (reference first), difference images below."""
+def contact_sheet(comparison: Comparison, tile_width: int = 320, columns: int = 3) -> np.ndarray:
+    """(H, W, 3) uint8: a grid of cells, ``columns`` a row (the README's width:
+    3 x 320 pixels), the reference first; each cell the technique's render over
+    its difference from the reference."""
     from PIL import Image, ImageDraw, ImageFont
 
     w, h = comparison.width, comparison.height
     tw = min(tile_width, w)
     th = max(1, round(h * tw / w))
-    label_h = 22
-    cols = 1 + len(comparison.results)
-    sheet = Image.new("RGB", (cols * tw, 2 * (th + label_h)), (24, 24, 28))
+    label_h, gap = 22, 6
+    cell_w, cell_h = tw + gap, 2 * (th + label_h) + gap
+    n = 1 + len(comparison.results)
+    cols = max(1, min(columns, n))
+    rows = -(-n // cols)
+    sheet = Image.new("RGB", (cols * cell_w - gap, rows * cell_h - gap), (24, 24, 28))
     draw = ImageDraw.Draw(sheet)
-    font = ImageFont.load_default(size=15)
+    font = ImageFont.load_default(size=14)
 
-    def put(img: np.ndarray | None, col: int, row: int, text: str) -> None:
-        x, y = col * tw, row * (th + label_h)
+    def put(img: np.ndarray | None, cell: int, half: int, text: str) -> tuple[int, int]:
+        x = (cell % cols) * cell_w
+        y = (cell // cols) * cell_h + half * (th + label_h)
         if img is not None:
             sheet.paste(Image.fromarray(img).resize((tw, th), Image.LANCZOS), (x, y + label_h))
-        draw.text((x + 6, y + 3), text, fill=(235, 235, 235), font=font)
+        draw.text((x + 4, y + 4), text, fill=(235, 235, 235), font=font)
+        return x, y
 
-    put(comparison.reference, 0, 0, f"reference: ray-traced ({comparison.reference_samples} spp)")
-    put(None, 0, 1, "difference from the reference:")
-    draw.text((6, th + label_h + 26), "red: false shadow", fill=(255, 40, 40), font=font)
-    draw.text((6, th + label_h + 46), "blue: missed shadow", fill=(60, 120, 255), font=font)
-    draw.text((6, th + label_h + 66), "grey: |visibility error|", fill=(200, 200, 200), font=font)
+    put(comparison.reference, 0, 0, f"reference: ray-traced, {comparison.reference_rays()}")
+    x, y = put(None, 0, 1, "below each: its difference")
+    for k, (text, colour) in enumerate(
+        [("red: false shadow", (255, 40, 40)), ("blue: missed shadow", (60, 120, 255)),
+         ("grey: |visibility error|", (200, 200, 200))]  # fmt: skip
+    ):
+        draw.text((x + 4, y + label_h + 6 + 20 * k), text, fill=colour, font=font)
     for c, r in enumerate(comparison.results, start=1):
-        head = r.technique if r.ms is None else f"{r.technique}  {r.ms:.1f} ms"
-        put(r.image, c, 0, head if r.metrics else f"{r.technique}: {r.note}")
+        head = r.label if r.ms is None else f"{r.label}  {r.ms:.1f} ms"
+        put(r.image, c, 0, head if r.metrics else f"{r.label}: {r.note}")
         if r.metrics:
             m = r.metrics
             put(r.difference, c, 1, f"IoU {m['iou']:.3f}  MAE {m['mae']:.3f}")

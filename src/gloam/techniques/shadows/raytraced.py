@@ -213,7 +213,9 @@ def _stratified(rng: np.random.Generator, pixels: int, n: int) -> tuple[np.ndarr
     return u1, u2
 
 
-def _size(light) -> float:
+def light_size(light) -> float:
+    """A light's size: a directional light's angular diameter (degrees), a point
+    or spot light's radius; 0 for an ideal light (one shadow ray is exact)."""
     if light.type == "directional":
         return float(getattr(light, "angle", 0.0) or 0.0)
     return float(getattr(light, "radius", 0.0) or 0.0)
@@ -256,7 +258,7 @@ def light_samples(light, n: int, rng: np.random.Generator, receiver=None) -> np.
 
     Ambient lights raise :class:`~gloam.errors.GloamError`."""
     _check_light(light)
-    size = _size(light)
+    size = light_size(light)
     if light.type == "directional":
         travel = _unit(np.asarray(light.direction, dtype=np.float64))
         if size <= 0:
@@ -315,7 +317,7 @@ def visibility(
         bvh = SceneBVH(scene)
     eps = bvh.epsilon
     rng = np.random.default_rng(seed)
-    size = _size(light)
+    size = light_size(light)
     n = int(samples) if size > 0 else 1
 
     p = pos.reshape(-1, 3)
