@@ -1,6 +1,6 @@
 """sRGB <-> linear conversions (IEC 61966-2-1), used for scene colours and outputs.
 
-Scene-file colours are sRGB; lighting happens in linear RGB (REFERENCE.md)."""
+Scene-file colours are sRGB; lighting happens in linear RGB (docs/conventions.md)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 // core/forward.frag -- the camera pass: surface -> shading -> colour hooks -> output.
-// Output is linear RGB; the sRGB framebuffer encodes it (REFERENCE.md: lighting
+// Output is linear RGB; the sRGB framebuffer encodes it (docs/conventions.md: lighting
 // in linear light, output encoded to sRGB). Techniques attach at the plug points:
 //   surface     void f(Surface s, vec3 P), in uniform control flow (shadows' filters)
 //   visibility  float light_visibility(int i, vec3 P, vec3 N)   (shadows)

@@ -61,7 +61,7 @@ vec3 env_map_dir(vec3 d_world) {
 }
 
 #if ENV_KIND == ENV_SPHERE
-// GL_SPHERE_MAP (REFERENCE.md), r a unit eye-space direction:
+// GL_SPHERE_MAP (docs/conventions.md), r a unit eye-space direction:
 // m = 2 sqrt(rx^2 + ry^2 + (rz + 1)^2), (s, t) = r.xy / m + 1/2; at r = -Z (m = 0)
 // every rim point is right: take the top one.
 vec2 env_sphere_st(vec3 r) {

@@ -4,7 +4,7 @@ Every function takes one vector / coordinate pair or arrays of them ((N, 3)
 directions, (N,) coordinates) and returns the same shape. These are the
 reference the GLSL samplers (``envmap.glsl``) are tested against.
 
-Cube maps (REFERENCE.md): the face is the major axis of the direction.
+Cube maps (docs/conventions.md): the face is the major axis of the direction.
 ``convention="opengl"`` is the OpenGL specification's table (s, t from the
 face's sc, tc); ``convention="lecture"`` is the lecture's simplified mapping,
 ``s = 1/2 + 1/2 a``, ``t = 1/2 + 1/2 b`` with (a, b) the two other components
