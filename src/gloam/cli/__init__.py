@@ -7,11 +7,11 @@ from __future__ import annotations
 import sys
 
 from ..errors import GloamError, GLStateError, ShaderCompileError
-from . import animate, batch, compare, envmap, info, lecture, normalmap, render, view
+from . import animate, batch, check, compare, envmap, info, lecture, normalmap, render, view
 from .common import EXIT_USAGE, Parser, device_environment
 from .render import demo_scene
 
-COMMANDS = (render, view, animate, batch, compare, normalmap, envmap, lecture, info)
+COMMANDS = (render, view, animate, batch, check, compare, normalmap, envmap, lecture, info)
 
 
 def build_parser() -> Parser:
