@@ -214,6 +214,7 @@ class Renderer:
         self._closed = False
         self._warned_for: tuple | None = None
         self._checked_for: tuple | None = None
+        self._boxes: tuple | None = None
         self.features = []
         self.table = DrawTable(self)
         for cls in [*default_feature_classes(), *features]:
@@ -607,16 +608,21 @@ class Renderer:
         key = (id(self.table), self.table.revision, tuple(camera.position), scene.source)
         if key == self._warned_for:
             return
+        structural = self._warned_for is None or self.table.last_change[1] is None
         self._warned_for = key
         objs = scene.objects
-        visible = [o for o in objs if o.visible]
-        if not visible:
-            warn(f"{scene.source}: the scene has no visible objects: only the background renders")
-        mirrors = any(o.material.reflect > 0 or o.material.refract > 0 for o in visible)
-        if not scene.lights and visible and not mirrors:
-            warn(f"{scene.source}: the scene has no lights: every object renders black")
+        if structural:  # what is drawn changed, not only where
+            visible = [o for o in objs if o.visible]
+            if not visible:
+                warn(f"{scene.source}: the scene has no visible objects: only the background "
+                     "renders")  # fmt: skip
+            mirrors = any(o.material.reflect > 0 or o.material.refract > 0 for o in visible)
+            if not scene.lights and visible and not mirrors:
+                warn(f"{scene.source}: the scene has no lights: every object renders black")
         eye = np.asarray(camera.position, np.float64)
-        for i, gpu, model in self.table.entries():
+        entries, wlo, whi = self._world_boxes()
+        for k in np.flatnonzero(np.all((eye > wlo) & (eye < whi), axis=1)):
+            i, _gpu, model = entries[k]
             obj = objs[i]
             if isinstance(obj.mesh, str) and obj.mesh in PRIMITIVES:
                 if _inside_primitive(obj, model, eye):
@@ -626,19 +632,38 @@ class Renderer:
                         "cuts them): is that meant?"
                     )
                 continue
-            lo, hi = gpu.part.bounds()
-            corners = np.array(
-                [[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                 for z in (lo[2], hi[2])]
-            )  # fmt: skip
-            world = (corners @ model.T)[:, :3]
-            if np.all(eye > world.min(axis=0)) and np.all(eye < world.max(axis=0)):
-                size = float((world.max(axis=0) - world.min(axis=0)).max())
-                warn(
-                    f"{scene.source}: objects[{i}]: the camera is inside this mesh's bounding "
-                    f"box ({size:.3g} units across); is its scale right? (fit = SIZE scales "
-                    "it to SIZE and stands it on the ground)"
-                )
+            size = float((whi[k] - wlo[k]).max())
+            warn(
+                f"{scene.source}: objects[{i}]: the camera is inside this mesh's bounding "
+                f"box ({size:.3g} units across); is its scale right? (fit = SIZE scales "
+                "it to SIZE and stands it on the ground)"
+            )
+
+    def _world_boxes(self) -> tuple[list, np.ndarray, np.ndarray]:
+        """(entries, world-box minima, maxima) of every drawn mesh part, kept
+        across frames: a camera move compares the eye with them at numpy's speed,
+        a frame where objects moved recomputes their rows only."""
+        table, cache = self.table, self._boxes
+        rev, dirty = table.last_change
+        if cache is not None and cache[0] == table.revision:
+            return cache[1], cache[2], cache[3]
+        if cache is not None and dirty is not None and cache[0] == rev - 1 == table.revision - 1:
+            entries, wlo, whi, rows = cache[1], cache[2], cache[3], cache[4]
+            changed = list(table.entries(dirty))
+            at = [k for i in sorted(dirty) for k in rows.get(i, ())]
+            if len(at) == len(changed):
+                lo, hi = _boxes_of(changed)
+                for k, e, a, b in zip(at, changed, lo, hi, strict=True):
+                    entries[k], wlo[k], whi[k] = e, a, b
+                self._boxes = (table.revision, entries, wlo, whi, rows)
+                return entries, wlo, whi
+        entries = list(table.entries())
+        wlo, whi = _boxes_of(entries)
+        rows: dict[int, list[int]] = {}
+        for k, (i, _g, _m) in enumerate(entries):
+            rows.setdefault(i, []).append(k)
+        self._boxes = (table.revision, entries, wlo, whi, rows)
+        return entries, wlo, whi
 
     # --- frames -----------------------------------------------------------------------
 
@@ -817,6 +842,23 @@ class Renderer:
             vis = np.frombuffer(tex.read(), "f4").reshape(h, w)[::-1]
             out[f"visibility{index}"] = np.where(covered, vis, 1.0).astype("f4")
         return out
+
+
+#: the eight corners of a unit box, (8, 3)
+_BOX_CORNERS = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], np.float64)
+
+
+def _boxes_of(entries: list) -> tuple[np.ndarray, np.ndarray]:
+    """The world-space boxes, (n, 3) minima and maxima, of (index, GpuMesh,
+    world matrix) entries: each part's own box through its matrix."""
+    if not entries:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    models = np.stack([m for _, _, m in entries]).astype(np.float64)
+    lo = np.stack([g.part.bounds()[0] for _, g, _ in entries]).astype(np.float64)
+    hi = np.stack([g.part.bounds()[1] for _, g, _ in entries]).astype(np.float64)
+    corners = lo[:, None, :] + (hi - lo)[:, None, :] * _BOX_CORNERS[None]
+    world = corners @ models[:, :3, :3].transpose(0, 2, 1) + models[:, None, :3, 3]
+    return world.min(axis=1), world.max(axis=1)
 
 
 def _inside_primitive(obj, model: np.ndarray, eye: np.ndarray) -> bool:

@@ -7,6 +7,7 @@ as a person types them; the renderer converts them to linear light.
 
 from __future__ import annotations
 
+import collections
 import itertools
 import math
 import re
@@ -67,10 +68,19 @@ class _FriendlyErrors(type(BaseModel)):
 _revisions = itertools.count(1)
 #: bumped when any scene object or material is made or changed (not on plain copies)
 _object_generation = [0]
+#: the ids of the objects and materials the latest generations made or changed,
+#: one a generation, the most recent last
+CHANGE_LOG_SIZE = 4096
+_change_log: collections.deque[int] = collections.deque(maxlen=CHANGE_LOG_SIZE)
 
 
 def _next_revision() -> int:
     return next(_revisions)
+
+
+def _changed(model) -> None:
+    _object_generation[0] += 1
+    _change_log.append(id(model))
 
 
 def object_generation() -> int:
@@ -78,6 +88,17 @@ def object_generation() -> int:
     assigned to: unchanged, no object of any scene changed (the renderer's quick
     check before it compares revisions object by object)."""
     return _object_generation[0]
+
+
+def changed_since(generation: int) -> set[int] | None:
+    """The ids of the objects and materials made or assigned to since
+    ``generation`` (an :func:`object_generation` value), or None when that is
+    longer ago than the log holds. A table that knows which models its objects
+    are compares only the objects whose models are in it."""
+    n = _object_generation[0] - generation
+    if n < 0 or n > len(_change_log):
+        return None
+    return set(itertools.islice(_change_log, len(_change_log) - n, None))
 
 
 #: per model class: the fields whose values can change without an assignment to
@@ -183,6 +204,19 @@ def generation_tracked(model: Model) -> bool:
     return True
 
 
+def tracked_ids(model: Model) -> list[int]:
+    """The ids of ``model`` and of the generation-tracked models nested in it
+    (an object's material): the ids :func:`changed_since` names when any of them
+    changes."""
+    out = [id(model)]
+    d = model.__dict__
+    for name in _deep_fields(type(model)):
+        v = d[name]
+        if isinstance(v, Model) and type(v)._tracks_objects:
+            out.extend(tracked_ids(v))
+    return out
+
+
 class Model(BaseModel, metaclass=_FriendlyErrors):
     """Base: unknown keys are errors, assignments are validated. Built or changed
     from Python, a bad value raises :class:`gloam.SceneError` with a one-line
@@ -206,7 +240,7 @@ class Model(BaseModel, metaclass=_FriendlyErrors):
 
     def model_post_init(self, context) -> None:
         if type(self)._tracks_objects:
-            _object_generation[0] += 1
+            _changed(self)
 
     def __setattr__(self, name: str, value) -> None:
         try:
@@ -216,7 +250,7 @@ class Model(BaseModel, metaclass=_FriendlyErrors):
         if not name.startswith("_"):
             self.__pydantic_private__["_rev"] = _next_revision()
             if type(self)._tracks_objects:
-                _object_generation[0] += 1
+                _changed(self)
 
     def model_copy(self, *, update: Mapping[str, Any] | None = None, deep: bool = False):
         """A copy (``deep``: nested models and containers copied too). With

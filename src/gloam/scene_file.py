@@ -126,13 +126,13 @@ def load_scene(path: str | Path, overrides: dict | None = None) -> Scene:
 
     ``overrides``: {dotted key: value} set in the file's data before it is
     validated, the keys of a batch job's overrides (``lights[1].shadow.filter``,
-    ``objects.NAME.position``, ``camera.orbit``; see :mod:`gloam.batch.jobs`)."""
+    ``objects.NAME.position``, ``camera.orbit``; see :mod:`gloam.overrides`)."""
     path = Path(path)
     data = read_toml(path)
     if overrides:
-        from .batch.jobs import apply_overrides
+        from .overrides import apply_overrides
 
-        data = apply_overrides(data, overrides, f"{path}: --set")
+        data = apply_overrides(data, overrides, f"{path}: --set", SceneError)
     return scene_from_dict(data, source=str(path), base_dir=path.resolve().parent)
 
 

@@ -75,9 +75,10 @@ def demo_scene(overrides: dict | None = None):
     text = data.joinpath("demo.toml").read_text(encoding="utf-8")
     values = tomllib.loads(text)
     if overrides:
-        from ..batch.jobs import apply_overrides
+        from ..errors import SceneError
+        from ..overrides import apply_overrides
 
-        values = apply_overrides(values, overrides, "<built-in demo>: --set")
+        values = apply_overrides(values, overrides, "<built-in demo>: --set", SceneError)
     return scene_from_dict(values, source="<built-in demo>", base_dir=Path(str(data)))
 
 

@@ -26,7 +26,7 @@ from ..colors import srgb_to_linear
 from ..constants import OBJECT_DOUBLE_SIDED, OBJECT_FOG, OBJECT_RECEIVE_SHADOWS
 from ..errors import GloamError, SceneError
 from ..meshes import MeshPart, fit_matrix
-from ..scene import generation_tracked, object_generation
+from ..scene import changed_since, generation_tracked, object_generation, tracked_ids
 from ..shaderlib import Plug
 from ..transforms import trs_many
 
@@ -247,6 +247,8 @@ class DrawTable:
         #: bumps when any record or batch changes; caster_revision: when a caster's does
         self.revision = 0
         self.caster_revision = 0
+        #: (revision, the objects whose records that revision rewrote; None: all)
+        self.last_change: tuple[int, frozenset[int] | None] = (0, None)
         self._fingerprint: list = []
         self._structure: tuple | None = None
         self._rows: dict[int, list[int]] = {}  # object index -> its record rows
@@ -255,6 +257,9 @@ class DrawTable:
         self._quick: tuple | None = None
         self._objects: list = []
         self._tracked = False
+        #: id of an object or of a model nested in it (its material) -> the indices
+        #: of the objects holding it (while every object is generation-tracked)
+        self._holders: dict[int, set[int]] = {}
         #: names of the features with per-frame work on some draw
         self.dynamic_features: set[str] = set()
 
@@ -281,21 +286,41 @@ class DrawTable:
         return [o.revision for o in objs]
 
     def sync(self, scene) -> None:
-        """Bring the table up to date with ``scene`` (cheap when nothing changed:
-        no object or material changed anywhere since the last sync, the objects
+        """Bring the table up to date with ``scene``. Cheap when nothing changed
+        (no object or material changed anywhere since the last sync, the objects
         are the same ones in the same order, and every change to them bumps the
-        generation (not so for a trimesh mesh, which changes in place): else the
-        objects' revisions are compared)."""
+        generation: not so for a trimesh mesh, which changes in place), and when
+        a few objects changed (the generation's change log names them: only
+        they are compared); else every object's revision is compared."""
         objs = scene.objects
         structure = (len(objs), str(scene.base_dir), scene.source)
         quick = (object_generation(), id(objs), structure)
-        if quick == self._quick and self._tracked:
-            if all(a is b for a, b in zip(objs, self._objects, strict=True)):
-                return
+        same = structure == self._structure and len(objs) == len(self._objects) and all(
+            a is b for a, b in zip(objs, self._objects, strict=False)
+        )
+        if same and self._tracked and quick == self._quick:
+            return
+        fp = None
+        if same and self._tracked and self._quick is not None:
+            ids = changed_since(self._quick[0])
+            if ids is not None:  # only the objects holding a changed model
+                touched = sorted({k for m in ids for k in self._holders.get(m, ())})
+                fp = list(self._fingerprint)
+                for k in touched:
+                    fp[k] = objs[k].revision
+                    for m in tracked_ids(objs[k]):  # a material put in its place
+                        self._holders.setdefault(m, set()).add(k)
+                self._tracked = all(generation_tracked(objs[k]) for k in touched)
+        if fp is None:
+            fp = self._prints(objs)
+            self._tracked = all(generation_tracked(o) for o in objs)
+            self._holders = {}
+            if self._tracked:
+                for k, o in enumerate(objs):
+                    for m in tracked_ids(o):
+                        self._holders.setdefault(m, set()).add(k)
         self._quick = quick
         self._objects = list(objs)
-        self._tracked = all(generation_tracked(o) for o in objs)
-        fp = self._prints(objs)
         if structure == self._structure and fp == self._fingerprint:
             return
         if structure != self._structure or len(fp) != len(self._fingerprint):
@@ -554,6 +579,7 @@ class DrawTable:
         self._structure = structure
         self.revision += 1
         self.caster_revision += 1
+        self.last_change = (self.revision, None)
 
     def _update(self, scene, dirty: list[int]) -> bool:
         """Rewrite the records of ``dirty`` objects; False if a batch must change."""
@@ -571,6 +597,7 @@ class DrawTable:
             caster |= any(e.cast_shadows for e in new)
         self._upload(reallocate=False)
         self.revision += 1
+        self.last_change = (self.revision, frozenset(dirty))
         if caster:
             self.caster_revision += 1
         return True
@@ -632,9 +659,12 @@ class DrawTable:
         """The world matrices (fit applied) of an object's entries (tests, bounds)."""
         return [e.model for e in self._entries.get(index, [])]
 
-    def entries(self):
-        """(object index, GpuMesh, world matrix) of every visible mesh part."""
-        for i, entries in self._entries.items():
+    def entries(self, objects=None):
+        """(object index, GpuMesh, world matrix) of every visible mesh part (of
+        the ``objects`` indices only, when given)."""
+        items = self._entries.items() if objects is None else (
+            (i, self._entries.get(i, ())) for i in sorted(objects))
+        for i, entries in items:
             for e in entries:
                 yield i, e.gpu, e.model
 
