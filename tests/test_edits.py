@@ -397,3 +397,33 @@ def test_an_edited_scene_renders_as_a_fresh_renderer_would(variant, renderer, re
         if diff:
             failures.append(f"{name}: {diff} levels")
     assert not failures, f"{variant}: stale after " + "; ".join(failures)
+
+
+def _tiny():
+    shared = gloam.Material(diffuse=(0.8, 0.2, 0.2))
+    return gloam.Scene(
+        camera=gloam.Camera(position=(0, 2, 6), target=(0, 0.5, 0)),
+        lights=[gloam.PointLight(position=(1, 4, 2), intensity=15)],
+        objects=[gloam.SceneObject(mesh="plane", size=8),
+                 gloam.SceneObject(mesh="cube", position=(-1, 0.5, 0), material=shared),
+                 gloam.SceneObject(mesh="sphere", position=(1, 0.5, 0), material=shared)],
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("edits", [1, 3, scene_module.CHANGE_LOG_SIZE + 10])
+def test_the_change_log_and_its_overflow(renderer, reference, edits):
+    """The table compares only the objects the generation's change log names;
+    a log that no longer reaches back to the last frame means every object is
+    compared. Both give the fresh frame, a material shared by two objects
+    changing both."""
+    s = _tiny()
+    renderer._activate()
+    renderer.render(s, width=48, height=27, samples=1)
+    for k in range(edits):  # the last edit wins
+        s.objects[2].material.diffuse = (0.1, 0.3 + 0.5 * (k == edits - 1), 0.9)
+    s.objects[0].position = (0.0, -0.01 * edits, 0.0)
+    got = renderer.render(s, width=48, height=27, samples=1)
+    reference._activate()
+    want = reference.render(_rebuilt(s), width=48, height=27, samples=1)
+    assert np.array_equal(got, want)
+    assert s.objects[1].material is s.objects[2].material  # both changed colour
