@@ -13,6 +13,7 @@ import gloam
 
 from .conftest import REPO
 from .test_cli import run
+from .test_viewer import display  # noqa: F401
 
 REF = str(REPO / "examples" / "reference.toml")  # 1280x720
 
@@ -160,3 +161,52 @@ def test_set_works_for_demo_animate_and_compare(tmp_path):
             "--techniques", "hard", "--frames", "1", "--reference-samples", "4",
             "--set", "lights[1].radius=0", "-q")  # fmt: skip
     assert p.returncode == 0, p.stderr
+
+
+# --- a Renderer whose context another API's context blocks ----------------------------------
+
+FOREIGN = r"""
+import sys, glfw, gloam
+glfw.init()
+glfw.window_hint(glfw.VISIBLE, False)
+glfw.window_hint(glfw.CONTEXT_CREATION_API, glfw.NATIVE_CONTEXT_API)  # GLX
+glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, 3)
+glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, 3)
+glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
+win = glfw.create_window(64, 64, "foreign", None, None)
+if sys.argv[1] == "before":   # a GLX context current when the Renderer is made
+    glfw.make_context_current(win)
+    try:
+        gloam.Renderer()
+    except gloam.GLUnavailableError as exc:
+        print("refused:", exc)
+else:                         # made current between two frames
+    r = gloam.Renderer()
+    s = gloam.Scene(objects=[gloam.SceneObject(mesh="cube")], lights=[gloam.PointLight()])
+    r.render(s, width=8, height=8)
+    r.ctx.__exit__(None, None, None)  # EGL released (GLX over a current EGL context: BadAccess)
+    glfw.make_context_current(win)
+    try:
+        r.render(s, width=8, height=8)
+    except gloam.GloamError as exc:
+        print("refused:", exc)
+    glfw.make_context_current(None)
+    print("after release:", r.render(s, width=8, height=8).shape)
+"""
+
+
+@pytest.mark.parametrize("when", ["before", "between"])
+def test_a_foreign_context_is_an_error_not_a_wrong_frame(display, when):  # noqa: F811
+    """libglvnd silently refuses to make an EGL context current while a GLX one
+    is (the viewer's black window): the Renderer says so instead of drawing into
+    the other context."""
+    import os
+    import subprocess
+    import sys
+
+    p = subprocess.run([sys.executable, "-c", FOREIGN, when], capture_output=True, text=True,
+                       timeout=120, env={**os.environ, "DISPLAY": display})  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    assert "refused: this Renderer's OpenGL context could not be made current" in p.stdout, p.stdout
+    if when == "between":
+        assert "after release: (8, 8, 3)" in p.stdout

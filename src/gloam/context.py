@@ -45,10 +45,46 @@ class Selection:
     index: int | None  # None: the default display (no device enumeration)
     why: str
     devices: list = field(default_factory=list)  # gloam.devices.Device, unprobed
+    #: the context's handle (EGLContext / GLXContext) as the thread saw it current
+    #: right after it was made, None where that cannot be asked
+    handle: int | None = None
 
     def describe(self) -> str:
         where = "the default display" if self.index is None else f"device {self.index}"
         return f"{where} ({self.why})"
+
+
+_CURRENT: dict[str, object] = {}
+
+
+def current_context_function(backend: str):
+    """``eglGetCurrentContext`` (backend egl) or ``glXGetCurrentContext`` (x11)
+    through ctypes, returning an int (0: none current), or None where the
+    library is missing."""
+    if backend not in _CURRENT:
+        import ctypes
+        import ctypes.util
+
+        egl = backend != "x11"
+        name = "EGL" if egl else "GLX"
+        try:
+            lib = ctypes.CDLL(ctypes.util.find_library(name) or f"lib{name}.so.1")
+            fn = lib.eglGetCurrentContext if egl else lib.glXGetCurrentContext
+            fn.restype = ctypes.c_void_p
+            fn.argtypes = []
+            _CURRENT[backend] = lambda: fn() or 0
+        except (OSError, AttributeError):
+            _CURRENT[backend] = None
+    return _CURRENT[backend]
+
+
+#: the error when another API's context blocks gloam's (libglvnd refuses, silently,
+#: to make an EGL context current while a GLX one is, and the other way round)
+NOT_CURRENT = (
+    "this Renderer's OpenGL context could not be made current: another context is "
+    "current on this thread (a GLX window's? release it first, e.g. "
+    "glfw.make_context_current(None)); its GL calls would go to that context"
+)
 
 
 def create_context(backend: str | None = None, device: int | None = None,
@@ -114,6 +150,12 @@ def open_context(backend: str | None = None, device: int | None = None,
         raise GLUnavailableError(
             f"device {index}: no OpenGL 3.3 core context ({reason}); {dv.names(selection.devices)}"
         )
+    current = current_context_function(backend)
+    if current is not None:
+        selection.handle = current()
+        if not selection.handle:  # made, but not current: a foreign context is
+            ctx.release()
+            raise GLUnavailableError(NOT_CURRENT)
     ctx.enable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)
     renderer = str(ctx.info.get("GL_RENDERER", "?"))
     if require_gpu and dv.is_software(renderer):

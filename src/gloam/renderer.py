@@ -27,7 +27,13 @@ import numpy as np
 from pydantic import ValidationError
 
 from .colors import srgb_to_linear
-from .context import gl_info, open_context
+from .context import (
+    NOT_CURRENT,
+    current_context_function,
+    default_backend,
+    gl_info,
+    open_context,
+)
 from .core.frame import Frame, set_uniform
 from .core.state import PassState
 from .core.table import DrawTable, GpuMesh
@@ -189,6 +195,7 @@ class Renderer:
                  require_gpu: bool | None = None) -> None:  # fmt: skip
         self.backend = backend
         self.ctx, self.selection = open_context(backend, device, require_gpu)
+        self._current = current_context_function(backend or default_backend())
         self._thread = threading.get_ident()
         #: a gloam.profile.Profiler: per-pass times of every frame (``--profile``)
         self.profiler = None
@@ -253,6 +260,8 @@ class Renderer:
                 "thread that made it; create one Renderer per thread"
             )
         self.ctx.__enter__()
+        if self._current is not None and self._current() != self.selection.handle:
+            raise GloamError(NOT_CURRENT)
 
     def _mark(self, name: str, depth: int = 0) -> None:
         """The end of a pass: the GL error check (GLOAM_DEBUG) and its time (profiler)."""
