@@ -38,6 +38,19 @@ def assets() -> Path:
     return ASSETS
 
 
+def scene_examples() -> list[Path]:
+    """Every scene file in examples/ (job files, which have jobs or a sweep,
+    are left out: tests/test_batch.py runs them)."""
+    from gloam.scene_file import tomllib
+
+    out = []
+    for p in sorted((REPO / "examples").rglob("*.toml")):
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+        if "jobs" not in data and "sweep" not in data:
+            out.append(p)
+    return out
+
+
 def scene(**data) -> gloam.Scene:
     return gloam.scene_from_dict(data, source="<test>")
 

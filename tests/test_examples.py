@@ -28,10 +28,10 @@ from PIL import Image
 
 import gloam
 
-from .conftest import REPO
+from .conftest import REPO, scene_examples
 
 GOLDEN = Path(__file__).parent / "golden"
-EXAMPLES = sorted((REPO / "examples").rglob("*.toml"))
+EXAMPLES = scene_examples()
 
 
 def _name(path: Path) -> str:

@@ -16,9 +16,9 @@ from gloam.cli import demo_scene
 from gloam.colors import linear_to_srgb8
 from gloam.scene_file import scene_to_dict, tomllib
 
-from .conftest import ASSETS, REPO, scene
+from .conftest import ASSETS, scene, scene_examples
 
-EXAMPLES = sorted((REPO / "examples").rglob("*.toml"))
+EXAMPLES = scene_examples()
 
 
 def _files(s: gloam.Scene) -> dict:
