@@ -427,3 +427,25 @@ def test_the_change_log_and_its_overflow(renderer, reference, edits):
     want = reference.render(_rebuilt(s), width=48, height=27, samples=1)
     assert np.array_equal(got, want)
     assert s.objects[1].material is s.objects[2].material  # both changed colour
+
+
+def test_equal_content_rebuilt_each_frame_keeps_the_captures(renderer):
+    """The viewer rebuilds the scene every frame (a deep copy, new Shadow and Fog
+    models of equal content): the dynamic reflection's capture is kept; a light
+    that really changed is captured again."""
+    from gloam.scene_edits import apply_fog_override, with_map_filter
+
+    base = _small(demo_scene())
+    renderer._activate()
+
+    def frame(edit=None):
+        s = with_map_filter(apply_fog_override(base.model_copy(deep=True), "volumetric"), "msm")
+        if edit:
+            edit(s)
+        before = renderer.stats["env_capture_faces"]
+        renderer.render(s)
+        return renderer.stats["env_capture_faces"] - before
+
+    frame()
+    assert frame() == 0 and frame() == 0
+    assert frame(lambda s: setattr(s.lights[1], "intensity", 12.0)) == 6

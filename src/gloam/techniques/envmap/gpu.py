@@ -255,14 +255,17 @@ class EnvTextures:
         camera-only move re-uses the cube). ``identity``: the reflective object's
         own revision; when it changes (another scene, or the object itself edited)
         all six faces are captured, whatever ``update`` says. Copies of a scene
-        keep revisions (the viewer copies it every frame): their captures are
-        re-used. Captures render one sample per pixel."""
+        keep revisions, and lights, map and fog are compared by content (the
+        viewer rebuilds them every frame): their captures are re-used. Captures
+        render one sample per pixel."""
         scene = frame.scene
         seen = (
             self.r.table.revision,
-            tuple(light.revision for light in scene.lights),
-            scene.environment.revision if scene.environment is not None else None,
-            scene.fog.revision if scene.fog is not None else None,
+            # by content, not revision: a scene rebuilt each frame with equal lights,
+            # map and fog (the viewer's keys) re-uses its captures
+            tuple(light.model_dump_json() for light in scene.lights),
+            scene.environment.model_dump_json() if scene.environment is not None else None,
+            scene.fog.model_dump_json() if scene.fog is not None else None,
             tuple(scene.render.background),
             tuple(np.round(np.asarray(at, float), 9)),
             size,
