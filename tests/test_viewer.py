@@ -410,3 +410,27 @@ def test_help_lists_the_keys():
     assert p.returncode == 0
     for word in ("orbit", "shadow technique", "fog", "screenshot", "Esc"):
         assert word in p.stdout
+
+
+def test_y_starts_from_the_scenes_filter_and_every_press_changes_it(display, tmp_path):
+    """The scene's own filter until Y is pressed, then the next one in turn (the
+    first press used to pick pcss, the third of three, and on a pcss scene change
+    nothing)."""
+    scene = gloam_scene_with_filter(tmp_path, "pcss")
+    p = gloam("view", str(scene), *SIZE, "--screenshots", str(tmp_path), "--keys",
+              "p y p quit", env=with_display(display))  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    for k, filt in ((0, "pcss"), (1, "vsm")):
+        ref = tmp_path / f"ref{k}.png"
+        r = gloam("render", str(scene), "-o", str(ref), *SIZE, "-q", "--set",
+                  f"lights[1].shadow.filter={filt}")  # fmt: skip
+        assert r.returncode == 0, r.stderr
+        assert np.abs(shot(tmp_path, k) - np.asarray(Image.open(ref)).astype(int)).max() <= 2
+    assert np.abs(shot(tmp_path, 1) - shot(tmp_path, 0)).max() > 20
+
+
+def gloam_scene_with_filter(folder: Path, filt: str) -> Path:
+    text = (REPO / "examples" / "shadows.toml").read_text()
+    out = folder / "scene.toml"
+    out.write_text(text.replace('filter = "pcss"', f'filter = "{filt}"'))
+    return out

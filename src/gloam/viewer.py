@@ -32,7 +32,7 @@ KEYS = [
     ("scroll", "zoom"),
     ("F", "fly mode on/off (W A S D move, Q/E down/up)"),
     ("T", "shadow technique: scene, none, map, planar, raytraced"),
-    ("Y", "shadow-map filter: hard, pcf, pcss"),
+    ("Y", "shadow-map filter: the scene's, then hard, pcf, pcss, vsm, evsm, msm in turn"),
     ("G", "fog: scene, none, linear, exp, exp2, height, volumetric"),
     ("H", "fog distance: radial, planar"),
     ("N", "environment map on/off"),
@@ -52,7 +52,7 @@ KEYS = [
     ("Esc", "quit"),
 ]
 SHADOWS = ("scene", "none", "map", "planar", "raytraced")
-FILTERS = ("hard", "pcf", "pcss")
+FILTERS = ("hard", "pcf", "pcss", "vsm", "evsm", "msm")
 FOGS = ("scene", "none", "linear", "exp", "exp2", "height", "volumetric")
 VIEWS = ("colour", "depth", "normal", "visibility", "shadow buffer")
 
@@ -68,7 +68,7 @@ class ViewState:
 
     def __init__(self, scene) -> None:
         self.shadow = 0
-        self.filter = 1
+        self.filter: int | None = None  # None: the scene's own filters
         self.fog = 0
         self.fog_planar = False
         self.env = True
@@ -103,10 +103,11 @@ class ViewState:
         s.camera.position = tuple(map(float, self.position))
         s.camera.target = tuple(map(float, self.target))
         technique = SHADOWS[self.shadow]
+        chosen = None if self.filter is None else FILTERS[self.filter]
         if technique != "scene":
-            s = with_shadows(s, technique, FILTERS[self.filter])
-        elif self.filter != 1:
-            s = with_map_filter(s, FILTERS[self.filter])
+            s = with_shadows(s, technique, chosen or "pcf")
+        elif chosen is not None:
+            s = with_map_filter(s, chosen)
         if FOGS[self.fog] != "scene":
             s = apply_fog_override(s, FOGS[self.fog])
         if s.fog is not None and self.fog_planar:
@@ -114,6 +115,15 @@ class ViewState:
         if not self.env:
             s = without_environment(s)
         return s
+
+    def next_filter(self, scene) -> None:
+        """Y: the filter after the one in effect (the scene's first shadow-map
+        filter until Y was pressed), so that every press changes the picture."""
+        if self.filter is None:
+            now = [sh.filter for light in scene.lights
+                   if (sh := getattr(light, "shadow", None)) is not None and sh.technique == "map"]
+            self.filter = FILTERS.index(now[0]) if now else 0  # fmt: skip
+        self.filter = (self.filter + 1) % len(FILTERS)
 
     def describe(self, scene) -> str:
         shadows = sorted(
@@ -123,10 +133,14 @@ class ViewState:
                 if getattr(x, "shadow", None) is not None
             }
         ) or ["none"]
+        filters = "/".join(sorted({
+            sh.filter for x in scene.lights
+            if (sh := getattr(x, "shadow", None)) is not None and sh.technique == "map"
+        }))  # fmt: skip
         fog = scene.fog.mode + f" ({scene.fog.distance})" if scene.fog else "none"
         env = scene.environment is not None
         return (
-            f"shadows {'/'.join(shadows)} [{FILTERS[self.filter]}]  fog {fog}  "
+            f"shadows {'/'.join(shadows)}{f' [{filters}]' if filters else ''}  fog {fog}  "
             f"env {'on' if env else 'off'}  view {VIEWS[self.view]}"
         )
 
@@ -594,7 +608,7 @@ def _loop(glfw, window, blit, renderer, path, scene, shots, script, max_frames, 
             elif key == "t":
                 state.shadow = (state.shadow + 1) % len(SHADOWS)
             elif key == "y":
-                state.filter = (state.filter + 1) % len(FILTERS)
+                state.next_filter(scene)
             elif key == "g":
                 state.fog = (state.fog + 1) % len(FOGS)
             elif key == "h":
