@@ -273,9 +273,23 @@ def _variant(name: str) -> gloam.Scene:
 
 
 def _rebuilt(s: gloam.Scene) -> gloam.Scene:
-    """The same content, every model new (no revision the renderer has seen)."""
-    return gloam.Scene.model_validate({**s.model_dump(), "base_dir": s.base_dir,
-                                       "source": s.source})  # fmt: skip
+    """The same content, every model new (no revision the renderer has seen).
+    The keys set stay the ones set (``exclude_unset``): a material's explicit
+    ``texture = None`` hides a mesh's own texture, a default one does not."""
+    new = gloam.Scene.model_validate({**s.model_dump(), "base_dir": s.base_dir,
+                                      "source": s.source})  # fmt: skip
+    _same_fields_set(s, new)
+    return new
+
+
+def _same_fields_set(old, new) -> None:
+    if isinstance(old, scene_module.Model):
+        object.__setattr__(new, "__pydantic_fields_set__", set(old.model_fields_set))
+        for name in type(old).model_fields:
+            _same_fields_set(getattr(old, name), getattr(new, name))
+    elif isinstance(old, list | tuple) and isinstance(new, list | tuple):
+        for a, b in zip(old, new, strict=False):
+            _same_fields_set(a, b)
 
 
 def _move(o, dx=0.3):
@@ -449,3 +463,165 @@ def test_equal_content_rebuilt_each_frame_keeps_the_captures(renderer):
     frame()
     assert frame() == 0 and frame() == 0
     assert frame(lambda s: setattr(s.lights[1], "intensity", 12.0)) == 6
+
+
+def test_the_fields_the_scene_check_reads_are_the_ones_it_names():
+    """The renderer skips Scene.check() after assignments to fields outside
+    SCENE_CHECK_FIELDS: no value of any other field of an object or material,
+    set in place, makes the check fail."""
+    s = gloam.Scene(
+        lights=[gloam.PointLight(shadow=gloam.Shadow(technique="planar", receiver="floor"))],
+        objects=[gloam.SceneObject(mesh="plane", name="floor"),
+                 gloam.SceneObject(mesh="cube", name="box", parent="floor")],
+    )  # fmt: skip
+    breaking = set()
+    for target, cls in ((s.objects[0], gloam.SceneObject), (s.objects[0].material, gloam.Material)):
+        for name, info in cls.model_fields.items():
+            for value in _candidates(info.annotation, getattr(target, name)):
+                t = s.model_copy(deep=True)
+                holder = t.objects[0] if cls is gloam.SceneObject else t.objects[0].material
+                try:
+                    setattr(holder, name, value)
+                except gloam.SceneError:
+                    continue
+                try:
+                    t.check()
+                except gloam.SceneError:
+                    breaking.add(name)
+    assert breaking, "the probe found nothing: it cannot fail"
+    assert breaking <= scene_module.SCENE_CHECK_FIELDS, breaking - scene_module.SCENE_CHECK_FIELDS
+
+
+def test_moving_objects_skips_the_scene_check_and_renaming_does_not(renderer, monkeypatch):
+    s = _tiny()
+    calls = []
+    real = gloam.Scene.check
+    monkeypatch.setattr(gloam.Scene, "check", lambda self: calls.append(1) or real(self))
+    renderer._activate()
+    renderer.render(s, width=16, height=9, samples=1)
+    s.objects[1].position = (0.0, 1.0, 0.0)
+    s.objects[1].material.diffuse = (0.1, 0.1, 0.1)
+    renderer.render(s, width=16, height=9, samples=1)
+    assert len(calls) == 1
+    s.objects[1].name = "box"
+    renderer.render(s, width=16, height=9, samples=1)
+    assert len(calls) == 2
+
+
+# --- what a review found (each failed before its fix) --------------------------------------
+
+
+def _same_as_fresh(renderer, reference, s, **size):
+    size = size or {"width": 48, "height": 27, "samples": 1}
+    renderer._activate()
+    got = renderer.render(s, **size)
+    reference._activate()
+    return np.array_equal(got, reference.render(_rebuilt(s), **size))
+
+
+def test_a_failed_frame_leaves_nothing_stale(renderer, reference, tmp_path):
+    """A frame that raised (a missing texture) must not mark the edits made
+    before it as seen; the broken scene raises again rather than returning the
+    old frame."""
+    s = _tiny()
+    assert _same_as_fresh(renderer, reference, s)
+    s.objects[2].position = (1.0, 1.5, 0.0)  # seen by no frame yet
+    s.objects[1].material = gloam.Material(texture=str(tmp_path / "missing.png"))
+    for _ in range(2):
+        with pytest.raises(gloam.GloamError, match="missing.png"):
+            renderer.render(s, width=48, height=27, samples=1)
+    s.objects[1].material = gloam.Material()
+    assert _same_as_fresh(renderer, reference, s)
+
+
+@pytest.mark.parametrize("edit", ["reparent", "swap", "rename"])
+def test_the_hierarchy_follows_names_and_parents_edited_in_place(renderer, reference, edit):
+    s = gloam.Scene(
+        camera=gloam.Camera(position=(0, 3, 7), target=(0, 0.5, 0)),
+        lights=[gloam.PointLight(position=(1, 4, 2), intensity=15)],
+        objects=[gloam.SceneObject(mesh="plane", size=8),
+                 gloam.SceneObject(mesh="cube", name="p", position=(-1.5, 0.5, 0), size=0.5),
+                 gloam.SceneObject(mesh="cube", name="q", position=(1.5, 0.5, 0), size=0.5),
+                 gloam.SceneObject(mesh="sphere", name="c", parent="p", position=(0, 0.7, 0),
+                                   radius=0.2)],
+    )  # fmt: skip
+    assert _same_as_fresh(renderer, reference, s)
+    if edit == "reparent":
+        s.objects[3].parent = "q"
+    elif edit == "swap":
+        s.objects[1], s.objects[2] = s.objects[2], s.objects[1]
+    else:
+        s.objects[1].name, s.objects[2].name = "x", "p"
+    assert _same_as_fresh(renderer, reference, s)
+    s.object("p").position = (0.0, 1.5, -1.0)  # the child must follow its parent now
+    assert _same_as_fresh(renderer, reference, s)
+
+
+@pytest.mark.parametrize("light", ["directional", "point"])
+def test_shadow_buffers_follow_their_receivers(renderer, reference, light):
+    """A buffer is fitted to casters and receivers: a receiver that changes (not
+    a caster) must re-render it."""
+    sh = gloam.Shadow(size=256)
+    lamp = (gloam.DirectionalLight(direction=(0.3, -1, 0.2), shadow=sh) if light == "directional"
+            else gloam.PointLight(position=(1, 4, 1), intensity=20, shadow=sh))  # fmt: skip
+    s = gloam.Scene(
+        camera=gloam.Camera(position=(0, 4, 7), target=(0, 0, 0)),
+        lights=[gloam.AmbientLight(intensity=0.2), lamp],
+        objects=[gloam.SceneObject(mesh="plane", size=8, cast_shadows=False,
+                                   receive_shadows=False),
+                 gloam.SceneObject(mesh="cube", position=(0, 0.5, 0))],
+    )  # fmt: skip
+    assert _same_as_fresh(renderer, reference, s)
+    s.objects[0].receive_shadows = True
+    assert _same_as_fresh(renderer, reference, s)
+    s.objects[0].scale = 0.5
+    assert _same_as_fresh(renderer, reference, s)
+
+
+def test_a_trimesh_texture_replaced_and_two_textures_on_one_shape(renderer, reference):
+    from PIL import Image as PILImage
+
+    def textured(colour):
+        m = trimesh.creation.box()
+        uv = np.tile([[0.5, 0.5]], (len(m.vertices), 1))
+        m.visual = trimesh.visual.TextureVisuals(
+            uv=uv, image=PILImage.new("RGB", (4, 4), colour))
+        return m
+
+    a, b = textured((255, 0, 0)), textured((0, 0, 255))
+    s = gloam.Scene(
+        camera=gloam.Camera(position=(0, 1, 5), target=(0, 0, 0)),
+        lights=[gloam.AmbientLight(intensity=1.0)],
+        objects=[gloam.SceneObject(mesh=a, position=(-1, 0, 0)),
+                 gloam.SceneObject(mesh=b, position=(1, 0, 0))],
+    )  # fmt: skip
+    image = gloam.render(s, width=48, height=27, samples=1)
+    assert image[13, 30, 2] > 150 and image[13, 30, 0] < 60  # the right box is blue
+    assert image[13, 18, 0] > 150 and image[13, 18, 2] < 60  # the left one red
+    assert _same_as_fresh(renderer, reference, s)
+    a.visual.material.image = PILImage.new("RGB", (4, 4), (0, 255, 0))
+    assert _same_as_fresh(renderer, reference, s)
+
+
+def test_a_refused_assignment_keeps_the_old_value(renderer, reference):
+    s = _tiny()
+    assert _same_as_fresh(renderer, reference, s)
+    with pytest.raises(gloam.SceneError, match="scale must be non-zero"):
+        s.objects[1].scale = (2.0, 0.0, 2.0)
+    assert s.objects[1].scale == 1.0
+    assert _same_as_fresh(renderer, reference, s)
+
+
+def test_an_unpickled_scene_gets_new_revisions(renderer, reference):
+    """Revisions count per process: a scene pickled elsewhere may carry numbers
+    that name other content here."""
+    import pickle
+
+    s = _tiny()
+    data = pickle.dumps(s)
+    t = pickle.loads(data)
+    assert t.objects[1].revision != s.objects[1].revision
+    assert _same_as_fresh(renderer, reference, t)
+    t.objects[1].position = (0.0, 2.0, 0.0)
+    assert _same_as_fresh(renderer, reference, t)
+    assert _same_as_fresh(renderer, reference, s)

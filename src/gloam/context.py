@@ -60,15 +60,17 @@ _CURRENT: dict[str, object] = {}
 def current_context_function(backend: str):
     """``eglGetCurrentContext`` (backend egl) or ``glXGetCurrentContext`` (x11)
     through ctypes, returning an int (0: none current), or None where the
-    library is missing."""
+    library is missing. The library is the one glcontext opens (its environment
+    variable, else ``find_library``), so both ask the same one."""
     if backend not in _CURRENT:
         import ctypes
         import ctypes.util
 
         egl = backend != "x11"
-        name = "EGL" if egl else "GLX"
+        env, name = ("GLCONTEXT_LINUX_LIBEGL", "EGL") if egl else ("GLCONTEXT_LINUX_LIBGL", "GL")
+        path = os.environ.get(env) or ctypes.util.find_library(name)
         try:
-            lib = ctypes.CDLL(ctypes.util.find_library(name) or f"lib{name}.so.1")
+            lib = ctypes.CDLL(path or f"lib{name}.so.1")
             fn = lib.eglGetCurrentContext if egl else lib.glXGetCurrentContext
             fn.restype = ctypes.c_void_p
             fn.argtypes = []

@@ -42,7 +42,14 @@ from .errors import GloamError, SceneError, warn
 from .features import default_feature_classes
 from .images import RenderedImage
 from .meshes import MeshPart, mesh_key, object_parts
-from .scene import PRIMITIVES, Camera, Scene, object_generation
+from .scene import (
+    PRIMITIVES,
+    SCENE_CHECK_FIELDS,
+    Camera,
+    Scene,
+    changed_fields_since,
+    object_generation,
+)
 from .shaderlib import ProgramCache
 
 GL_SRGB8_ALPHA8 = 0x8C43
@@ -604,23 +611,34 @@ class Renderer:
         lists or any object may have changed since the last frame: edits in place
         (``scene.objects.pop(i)``, ``obj.name = ...``) are validated model by model,
         not against the rest of the scene."""
-        key = (id(scene), object_generation(), tuple(map(id, scene.objects)),
+        anim = scene.animation
+        key = (id(scene), tuple(map(id, scene.objects)),
                tuple(light.revision for light in scene.lights),
-               scene.environment is None)  # fmt: skip
-        if key != self._checked_for:
-            scene.check()
-            self._checked_for = key
+               scene.environment is None, anim.revision if anim is not None else None)  # fmt: skip
+        last = self._checked_for
+        if last is not None and last[0] == key:
+            # the same lists: only objects' and materials' assignments since, and
+            # only those of fields the check reads, call for it again
+            fields = changed_fields_since(last[1])
+            if fields is not None and not (fields & SCENE_CHECK_FIELDS):
+                self._checked_for = (key, object_generation())
+                return
+        scene.check()
+        self._checked_for = (key, object_generation())
 
     def _warn_about(self, scene: Scene, camera: Camera) -> None:
         """Likely mistakes that still render: warned once each (GloamWarning).
         Looked at again only when the draws or the camera changed."""
-        key = (id(self.table), self.table.revision, tuple(camera.position), scene.source)
-        if key == self._warned_for:
+        key = (id(self.table), self.table.revision, tuple(camera.position), scene.source,
+               self.table.rebuilds)  # fmt: skip
+        last = self._warned_for
+        if key == last:
             return
-        structural = self._warned_for is None or self.table.last_change[1] is None
+        # what is drawn changed (a rebuild, another scene), not only where
+        structural = last is None or (last[0], last[3], last[4]) != (key[0], key[3], key[4])
         self._warned_for = key
         objs = scene.objects
-        if structural:  # what is drawn changed, not only where
+        if structural:
             visible = [o for o in objs if o.visible]
             if not visible:
                 warn(f"{scene.source}: the scene has no visible objects: only the background "

@@ -66,21 +66,24 @@ class _FriendlyErrors(type(BaseModel)):
 
 
 _revisions = itertools.count(1)
+_MISSING = object()
 #: bumped when any scene object or material is made or changed (not on plain copies)
 _object_generation = [0]
-#: the ids of the objects and materials the latest generations made or changed,
-#: one a generation, the most recent last
+#: (id, field) of the objects and materials the latest generations made (field
+#: None) or assigned to, one a generation, the most recent last
 CHANGE_LOG_SIZE = 4096
-_change_log: collections.deque[int] = collections.deque(maxlen=CHANGE_LOG_SIZE)
+_change_log: collections.deque[tuple[int, str | None]] = collections.deque(
+    maxlen=CHANGE_LOG_SIZE
+)
 
 
 def _next_revision() -> int:
     return next(_revisions)
 
 
-def _changed(model) -> None:
+def _changed(model, field: str | None = None) -> None:
     _object_generation[0] += 1
-    _change_log.append(id(model))
+    _change_log.append((id(model), field))
 
 
 def object_generation() -> int:
@@ -95,10 +98,23 @@ def changed_since(generation: int) -> set[int] | None:
     ``generation`` (an :func:`object_generation` value), or None when that is
     longer ago than the log holds. A table that knows which models its objects
     are compares only the objects whose models are in it."""
+    changes = _changes_since(generation)
+    return None if changes is None else {i for i, _field in changes}
+
+
+def changed_fields_since(generation: int) -> set[str | None] | None:
+    """The fields of objects and materials assigned to since ``generation``
+    (None in the set: a model was made), or None when the log does not reach
+    back that far."""
+    changes = _changes_since(generation)
+    return None if changes is None else {field for _i, field in changes}
+
+
+def _changes_since(generation: int) -> list[tuple[int, str | None]] | None:
     n = _object_generation[0] - generation
     if n < 0 or n > len(_change_log):
         return None
-    return set(itertools.islice(_change_log, len(_change_log) - n, None))
+    return list(itertools.islice(_change_log, len(_change_log) - n, None))
 
 
 #: per model class: the fields whose values can change without an assignment to
@@ -167,10 +183,38 @@ def _untracked_fields(cls: type) -> tuple[str, ...]:
 
 
 def trimesh_content(m) -> tuple:
-    """A trimesh object's content hash: its geometry (and a scene's graph) and
-    the visuals (colours, UVs, textures), which trimesh's own hash leaves out."""
+    """A trimesh object's content key: its geometry (and a scene's graph), the
+    visuals (colours, UVs), which trimesh's own hash leaves out, and a textured
+    visual's material (:func:`_material_state`)."""
     geoms = [m] if type(m).__name__ == "Trimesh" else list(m.geometry.values())
-    return (hash(m), tuple(hash(g.visual) for g in geoms))
+    return (
+        hash(m),
+        tuple((hash(g.visual), _material_state(getattr(g.visual, "material", None)))
+              for g in geoms),
+    )  # fmt: skip
+
+
+def _material_state(mat) -> tuple | None:
+    """A trimesh material's state: its colours and factors by value, its images
+    by identity, size and mode (hashing their pixels would cost milliseconds a
+    frame; an image is changed by assigning another, not by drawing on it)."""
+    if mat is None:
+        return None
+    data = getattr(mat, "_data", None)
+    items = data if isinstance(data, dict) else vars(mat)
+    out = []
+    for k, v in sorted(items.items(), key=lambda kv: str(kv[0])):
+        if hasattr(v, "getpixel") and hasattr(v, "size"):  # a PIL image
+            out.append((k, "image", id(v), v.size, v.mode))
+        elif hasattr(v, "tobytes"):
+            out.append((k, v.tobytes()))
+        else:
+            try:
+                hash(v)
+                out.append((k, v))
+            except TypeError:
+                out.append((k, repr(v)[:256]))
+    return (type(mat).__name__, tuple(out))
 
 
 def _state(value):
@@ -243,14 +287,30 @@ class Model(BaseModel, metaclass=_FriendlyErrors):
             _changed(self)
 
     def __setattr__(self, name: str, value) -> None:
+        old = self.__dict__.get(name, _MISSING)
+        was_set = set(self.__pydantic_fields_set__)
         try:
             super().__setattr__(name, value)
         except ValidationError as exc:
+            # pydantic has written the value before a model validator refused it
+            # ("scale must be non-zero"): the model keeps its old value
+            if old is not _MISSING:
+                self.__dict__[name] = old
+            object.__setattr__(self, "__pydantic_fields_set__", was_set)
             raise _scene_error(exc, type(self).__name__) from None
         if not name.startswith("_"):
             self.__pydantic_private__["_rev"] = _next_revision()
             if type(self)._tracks_objects:
-                _changed(self)
+                _changed(self, name)
+
+    def __setstate__(self, state) -> None:
+        """Unpickled (another process, a cache file): a new revision, since
+        revisions count per process and the same number may name other content
+        here."""
+        super().__setstate__(state)
+        self.__pydantic_private__["_rev"] = _next_revision()
+        if type(self)._tracks_objects:
+            _changed(self)
 
     def model_copy(self, *, update: Mapping[str, Any] | None = None, deep: bool = False):
         """A copy (``deep``: nested models and containers copied too). With
@@ -840,6 +900,13 @@ class Animation(Model):
 #: the TOML writer (gloam.scene_file registers it: the writer lives with the reader,
 #: which imports this module, so this one does not import it)
 SCENE_WRITER: list = [None]
+
+
+#: the fields of objects and materials that Scene's own check reads (names,
+#: parents, a receiver's mesh, what needs an environment; None: a model made):
+#: an assignment to any other one cannot break the scene's references
+SCENE_CHECK_FIELDS = frozenset({None, "name", "parent", "mesh", "material", "reflect",
+                                "refract", "env"})  # fmt: skip
 
 
 class Scene(Model):

@@ -244,9 +244,13 @@ class DrawTable:
         self.multi_draw = renderer.ctx.version_code >= 430
         self.records = np.zeros((0, RECORD_FLOATS), "f4")
         self.buffer = None
-        #: bumps when any record or batch changes; caster_revision: when a caster's does
+        #: bumps when any record or batch changes
         self.revision = 0
+        #: bumps when a caster or a receiver of shadows changes (shadow buffers are
+        #: fitted to both)
         self.caster_revision = 0
+        #: how many times the batches were rebuilt (not only records rewritten)
+        self.rebuilds = 0
         #: (revision, the objects whose records that revision rewrote; None: all)
         self.last_change: tuple[int, frozenset[int] | None] = (0, None)
         self._fingerprint: list = []
@@ -256,10 +260,17 @@ class DrawTable:
         self._children: dict[int, list[int]] = {}
         self._quick: tuple | None = None
         self._objects: list = []
-        self._tracked = False
+        #: the objects whose changes need not bump the generation (a trimesh
+        #: mesh): compared at every sync
+        self._untracked: set[int] = set()
         #: id of an object or of a model nested in it (its material) -> the indices
-        #: of the objects holding it (while every object is generation-tracked)
+        #: of the objects holding it
         self._holders: dict[int, set[int]] = {}
+        #: per object, (name, parent) at the last rebuild: the hierarchy
+        self._links: list[tuple] = []
+        #: the objects that cast or receive shadows (their change re-renders shadow
+        #: buffers, which are fitted to both)
+        self._shadowy: set[int] = set()
         #: names of the features with per-frame work on some draw
         self.dynamic_features: set[str] = set()
 
@@ -289,36 +300,50 @@ class DrawTable:
         """Bring the table up to date with ``scene``. Cheap when nothing changed
         (no object or material changed anywhere since the last sync, the objects
         are the same ones in the same order, and every change to them bumps the
-        generation: not so for a trimesh mesh, which changes in place), and when
-        a few objects changed (the generation's change log names them: only
-        they are compared); else every object's revision is compared."""
+        generation: not so for a trimesh mesh, which changes in place, and whose
+        objects are compared every time), and when a few objects changed (the
+        generation's change log names them: only they are compared); else every
+        object's revision is compared. A sync that fails (a missing texture)
+        leaves the table to be rebuilt by the next."""
+        try:
+            self._sync(scene)
+        except BaseException:
+            self._quick = None
+            self._structure = None
+            raise
+
+    def _sync(self, scene) -> None:
         objs = scene.objects
         structure = (len(objs), str(scene.base_dir), scene.source)
         quick = (object_generation(), id(objs), structure)
         same = structure == self._structure and len(objs) == len(self._objects) and all(
             a is b for a, b in zip(objs, self._objects, strict=False)
         )
-        if same and self._tracked and quick == self._quick:
+        if same and not self._untracked and quick == self._quick:
             return
         fp = None
-        if same and self._tracked and self._quick is not None:
+        if same and self._quick is not None:
             ids = changed_since(self._quick[0])
             if ids is not None:  # only the objects holding a changed model
-                touched = sorted({k for m in ids for k in self._holders.get(m, ())})
+                touched = {k for m in ids for k in self._holders.get(m, ())}
+                touched.update(self._untracked)
                 fp = list(self._fingerprint)
-                for k in touched:
-                    fp[k] = objs[k].revision
-                    for m in tracked_ids(objs[k]):  # a material put in its place
+                for k in sorted(touched):
+                    o = objs[k]
+                    fp[k] = o.revision
+                    for m in tracked_ids(o):  # a material put in its place
                         self._holders.setdefault(m, set()).add(k)
-                self._tracked = all(generation_tracked(objs[k]) for k in touched)
+                    if generation_tracked(o):
+                        self._untracked.discard(k)
+                    else:
+                        self._untracked.add(k)
         if fp is None:
             fp = self._prints(objs)
-            self._tracked = all(generation_tracked(o) for o in objs)
+            self._untracked = {k for k, o in enumerate(objs) if not generation_tracked(o)}
             self._holders = {}
-            if self._tracked:
-                for k, o in enumerate(objs):
-                    for m in tracked_ids(o):
-                        self._holders.setdefault(m, set()).add(k)
+            for k, o in enumerate(objs):
+                for m in tracked_ids(o):
+                    self._holders.setdefault(m, set()).add(k)
         self._quick = quick
         self._objects = list(objs)
         if structure == self._structure and fp == self._fingerprint:
@@ -327,6 +352,9 @@ class DrawTable:
             self._rebuild(scene, fp, structure)
             return
         changed = [i for i, (a, b) in enumerate(zip(fp, self._fingerprint, strict=True)) if a != b]
+        if any(self._links[i] != (objs[i].name, objs[i].parent) for i in changed):
+            self._rebuild(scene, fp, structure)  # names or parents: the hierarchy changed
+            return
         dirty: set[int] = set()
         stack = list(changed)
         while stack:  # an object's change moves its descendants too
@@ -577,9 +605,15 @@ class DrawTable:
         self._upload(reallocate=True)
         self._fingerprint = fp
         self._structure = structure
+        self._links = [(o.name, o.parent) for o in scene.objects]
+        self._shadowy = {
+            i for i, o in enumerate(scene.objects)
+            if self._entries[i] and (o.cast_shadows or o.receive_shadows)
+        }  # fmt: skip
         self.revision += 1
         self.caster_revision += 1
         self.last_change = (self.revision, None)
+        self.rebuilds += 1
 
     def _update(self, scene, dirty: list[int]) -> bool:
         """Rewrite the records of ``dirty`` objects; False if a batch must change."""
@@ -594,7 +628,13 @@ class DrawTable:
             rows = self._rows.get(i, [])
             if rows:
                 self.records[rows] = self._records(scene, new)
-            caster |= any(e.cast_shadows for e in new)
+            o = scene.objects[i]
+            shadowy = bool(new) and (o.cast_shadows or o.receive_shadows)
+            caster |= shadowy or i in self._shadowy  # a shadow buffer's fit changes
+            if shadowy:
+                self._shadowy.add(i)
+            else:
+                self._shadowy.discard(i)
         self._upload(reallocate=False)
         self.revision += 1
         self.last_change = (self.revision, frozenset(dirty))

@@ -267,6 +267,7 @@ class EnvTextures:
             scene.environment.model_dump_json() if scene.environment is not None else None,
             scene.fog.model_dump_json() if scene.fog is not None else None,
             tuple(scene.render.background),
+            scene.render.anisotropy,
             tuple(np.round(np.asarray(at, float), 9)),
             size,
             scene.camera.near,
