@@ -194,6 +194,26 @@ def trimesh_content(m) -> tuple:
     )  # fmt: skip
 
 
+class Same:
+    """A value's identity as a key: equal only to a key of the same object, and
+    holding it, so that while the key lives (in a cache, a revision) no other
+    object can take its id."""
+
+    __slots__ = ("value",)
+
+    def __init__(self, value) -> None:
+        self.value = value
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Same) and other.value is self.value
+
+    def __hash__(self) -> int:
+        return id(self.value)
+
+    def __repr__(self) -> str:
+        return f"Same({type(self.value).__name__} at {id(self.value):#x})"
+
+
 def _material_state(mat) -> tuple | None:
     """A trimesh material's state: its colours and factors by value, its images
     by identity, size and mode (hashing their pixels would cost milliseconds a
@@ -205,7 +225,7 @@ def _material_state(mat) -> tuple | None:
     out = []
     for k, v in sorted(items.items(), key=lambda kv: str(kv[0])):
         if hasattr(v, "getpixel") and hasattr(v, "size"):  # a PIL image
-            out.append((k, "image", id(v), v.size, v.mode))
+            out.append((k, "image", Same(v), v.size, v.mode))
         elif hasattr(v, "tobytes"):
             out.append((k, v.tobytes()))
         else:
@@ -230,7 +250,7 @@ def _state(value):
         return tuple((k, _state(v)) for k, v in value.items())
     if is_trimesh(value):
         return trimesh_content(value)
-    return ("object", id(value))  # nothing the schema admits today
+    return Same(value)  # nothing the schema admits today
 
 
 def generation_tracked(model: Model) -> bool:
