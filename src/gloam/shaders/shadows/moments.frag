@@ -6,7 +6,9 @@
 // et al. 2008), FILTER_MSM (z, z^2, z^3, z^4; Peters and Klein 2015).
 // Reads: u_depth (the shadow buffer, raw depth), u_tiles (atlas tiles across and
 // down), u_ratio (depth texels per moment texel), u_range (near, far, perspective),
-// u_moment_range (the casters' linear depths, mapped to z in [0, 1]).
+// u_moment_range ((a, b, x0): z = a - b / (x - x0) of the linear depth x, 0 at
+// the nearest caster, 1 at the far plane: techniques/shadows/moments.py's
+// depth_map; a perspective view's buffer depth, affine in uv over a plane).
 // A point light's six tiles (u_tiles 3 x 2) keep the distance from the light
 // instead of the depth along their face's axis (lin * sqrt(1 + s^2 + t^2), st in
 // [-1, 1] across the face): the moments are read across the faces' edges
@@ -16,7 +18,7 @@ uniform sampler2D u_depth;
 uniform vec2 u_tiles;
 uniform float u_ratio;
 uniform vec3 u_range;
-uniform vec2 u_moment_range;   // the casters' linear depths: [0, 1] of the moments
+uniform vec3 u_moment_range;   // (a, b, x0) of z = a - b / (x - x0)
 out vec4 out_moments;
 
 float normalized_depth(float d, float sec) {
@@ -25,7 +27,8 @@ float normalized_depth(float d, float sec) {
         ? 2.0 * near * far / (far + near - (d * 2.0 - 1.0) * (far - near))
         : near + d * (far - near);
     lin *= sec;
-    return clamp((lin - u_moment_range.x) / (u_moment_range.y - u_moment_range.x), 0.0, 1.0);
+    return clamp(u_moment_range.x - u_moment_range.y / max(lin - u_moment_range.z, 1e-30),
+                 0.0, 1.0);
 }
 
 vec4 moments_of(float z) {

@@ -1,18 +1,21 @@
 // shadows/moments.glsl -- filterable shadow maps: the visibility from prefiltered
 // moments of the light depth (shadows/moments.frag; blurred and mipmapped once
 // per buffer render), for slots whose SHADOW_FILTER_k is FILTER_VSM, FILTER_EVSM
-// or FILTER_MSM. Depth z is the normalized linear light depth in [0, 1].
+// or FILTER_MSM. Depth z in [0, 1] is moment_depth's: 0 at the nearest caster, 1
+// at the far plane (beyond every receiver); a perspective view's buffer depth, so
+// that a plane's z is affine in the buffer's uv (techniques/shadows/moments.py).
 //   VSM  (Donnelly and Lauritzen 2006): Chebyshev's bound from (E z, E z^2);
 //   EVSM (Lauritzen et al. 2008): the bound of both exponential warps, the smaller;
 //   MSM  (Peters and Klein 2015): four moments, the Hamburger reconstruction.
 // Light bleeding (a lit gap where shadows overlap): visibility below u_shadow_moment.x
 // is cut to 0 and the rest rescaled.
 // With a light size (u_shadow_size.y > 0), soft shadows with contact hardening at a
-// constant number of fetches (five, then RING_READS): the moments over the light's
+// bounded number of fetches (up to five, then RING_READS): the moments over the light's
 // footprint (mip levels of the search region, as PCSS's) give the blockers' mean depth (z_b = (E z - p z) /
 // (1 - p), p the lit share: variance soft shadow maps, Yang et al. 2010; msm's
 // from its four moments, as moment soft shadow maps, Peters et al. 2016); the
-// penumbra width from similar triangles picks the level the visibility is read at.
+// penumbra width from similar triangles, blended over the regions that see
+// blockers, picks the level the visibility is read at.
 // Without one, the Gaussian prefilter (shadow.blur) is the penumbra.
 // Where the depth bounds (bounds_decide, shadow_map.glsl) show that no texel within
 // the light's reach is nearer than P, or that every one is, the result is 1 or 0
@@ -21,17 +24,19 @@
 // z: top mip level, w: the prefilter's reach in buffer texels), u_shadow_moment_range[k],
 // u_shadow_bounds_k, and shadow_map.glsl's per-slot uniforms.
 
-uniform vec2 u_shadow_moment_range[SHADOW_SLOTS];   // the casters' linear depths
+// (a, b, x0): moment depth z = a - b / (x - x0) of linear depth x (moments.py's
+// depth_map)
+uniform vec3 u_shadow_moment_range[SHADOW_SLOTS];
 
 float moment_depth(int k, float lin) {
-    vec2 r = u_shadow_moment_range[k];
-    return clamp((lin - r.x) / (r.y - r.x), 0.0, 1.0);
+    vec3 r = u_shadow_moment_range[k];
+    return clamp(r.x - r.y / max(lin - r.z, 1e-30), 0.0, 1.0);
 }
 
 // moment_depth's inverse: the linear depth of moment depth z
 float moment_linear(int k, float z) {
-    vec2 r = u_shadow_moment_range[k];
-    return r.x + z * (r.y - r.x);
+    vec3 r = u_shadow_moment_range[k];
+    return r.z + r.y / max(r.x - z, 1e-30);
 }
 
 // P's place st in [-1, 1]^2 across a point light's face `tile` (atlas uv)
@@ -54,10 +59,15 @@ float reduce_bleeding(float p, float amount) {
 // the octaves between them
 const int SEARCH_LEVELS = 5;
 const float SEARCH_STEP = 1.5;
+// a region's claim on P's blockers (shadow_moments) fades in as its lit share
+// falls from SEARCH_LIT.y to SEARCH_LIT.x, and out as its level rises past the
+// one that fits their cone, over SEARCH_FIT_FADE octaves
+const vec2 SEARCH_LIT = vec2(0.98, 0.995);
+const float SEARCH_FIT_FADE = 0.5;
 
-// the visibility's reads on a ring (shadow_moments), a fifth of a turn apart
-#define RING_READS 5
-const mat2 RING_TURN = mat2(0.30901699, 0.95105652, -0.95105652, 0.30901699);
+// the visibility's reads on a ring (shadow_moments), a seventh of a turn apart
+#define RING_READS 7
+const mat2 RING_TURN = mat2(0.62348980, 0.78183148, -0.78183148, 0.62348980);
 
 // MSM: Hamburger's three-point reconstruction of moments b through depth z
 // (Peters and Klein 2015, Algorithm 2): its other two points z2 <= z3, and b
@@ -202,6 +212,13 @@ vec4 moment_read(sampler2D mom, samplerCube mcube, int cube, vec2 uv, vec4 tile,
     return textureLod(mom, clamp_tile(uv, tile, texel * exp2(lod)), lod);
 }
 
+// light_cone's inverse: the linear depth at which the cone from a receiver at
+// linear depth zr to the light's disc is c wide (uv of the atlas)
+float cone_depth(int k, float zr, float c, vec4 tile) {
+    float s = u_shadow_size[k].y * tile.z;
+    return u_shadow_light[k].w > 0.5 ? s * zr / (c * zr + s) : zr - c / s;
+}
+
 // The moment depth of the receiver's tangent plane (screen_plane: sc.grad, in
 // buffer depth per atlas uv) at offset o from P, biased as P's: what a read at
 // sc.uv + o compares against (shadow_moments). Kept within the view's depth
@@ -218,7 +235,7 @@ float plane_moment_depth(int k, int cube, ShadowCoord sc, vec2 o) {
 }
 
 // The mean visibility of n moment reads at level lv on a ring of radius `ring`
-// (atlas uv) about P, a fifth of a turn apart, each against the receiver's plane
+// (atlas uv) about P, RING_TURN apart, each against the receiver's plane
 // at its own offset (shadow_moments). n is a runtime count: a block of pixels
 // where none needs a read skips the loop.
 float ring_visibility(sampler2D mom, samplerCube mcube, int cube, int k, int kind,
@@ -287,34 +304,52 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     // penumbra's blockers were too few for one region and outside the cone of
     // the next, and it came out lit (on the soft-shadow family, msm's worst
     // pen_mae 0.067 -> 0.060, vsm's area 0.55 -> 0.83 at the low end).
+    //   "Used" is a share, not a choice: each region claims a share of what the
+    // finer ones left, fit x seen (1 where its level fits the cone of its
+    // blockers and its lit share is below SEARCH_LIT.x, falling to 0 over
+    // SEARCH_FIT_FADE octaves past the fit and as the lit share rises to
+    // SEARCH_LIT.y), and the penumbra's width is the claims' mean in octaves
+    // (log2 of the cone). As a choice (the first region whose lit share was below
+    // 0.98 and that fitted) the width jumped by octaves where P crossed a
+    // region's threshold (the example's pole: a bright notch beside its shadow,
+    // and a hard edge where its outer penumbra's regions stopped finding
+    // blockers and it turned lit; tests/test_moment_far_floor.py). What no
+    // region claims is read as the choice read it: once, at level 0 (below).
+    // The soft family (1024 rays), worst pen_mae / grain, vsm, evsm, msm: 0.036 /
+    // 0.018 each with the choice (and five reads on the visibility's ring, the
+    // moments' clamped linear depth); 0.034 / 0.016, 0.035 / 0.016, 0.034 / 0.016
+    // now (with five reads: 0.035 / 0.017, 0.036 / 0.018, 0.035 / 0.017).
     int searches = (v < 0.0 && size > 0.0 ? SEARCH_LEVELS : 0) * RUNTIME_ONE;
     // a bilinear read at level L spans 2^(L+1) texels: a disc of diameter 2r
     // wants L = log2(r)
     float ls = clamp(log2(max(search / texel.x, 1.0)), 0.0, top);
-    bool found = false;   // a region that sees blockers within their cone
-    float zb = z;
-    // finest first, and no read past the first region that finds (a loop on a
-    // runtime condition: a block of pixels stops once each has found)
-    for (int pass = 0; pass < searches && !found; ++pass) {
+    float rest = 1.0;      // the share the finer regions left
+    float claimed = 0.0;   // the share the regions claimed
+    float octaves = 0.0;   // the claims' sum of log2(cone / texel)
+    // finest first, and no read once a region claims all that is left (a loop
+    // on a runtime condition: a block of pixels stops once each has)
+    for (int pass = 0; pass < searches && rest > 0.0; ++pass) {
         float lj = max(ls - SEARCH_STEP * float(SEARCH_LEVELS - 1 - pass), 0.0);
         vec4 mj = moment_read(mom, mcube, cube, sc.uv, sc.tile, texel, lj);
         float zbj;
         float lj_lit = region_blockers(mj, kind, z, zbj);
         // blockers at zbj reach P only from within the light's cone at that
-        // depth: a region much wider than the cone sees blockers that are not P's
-        float zl = moment_linear(k, zbj) / sec;
-        bool fits = exp2(lj) <= max(2.0 * light_cone(k, zr, zl, sc.tile) / texel.x, 2.0);
-        if (fits && lj_lit < 0.98) {
-            found = true;
-            zb = zbj;
-        }
+        // depth: a region much wider than the cone sees blockers that are not
+        // P's (the region fits where 2^lj <= max(2 cone, 2) texels)
+        float cj = light_cone(k, zr, moment_linear(k, zbj) / sec, sc.tile) / texel.x;
+        float fit = clamp((log2(max(2.0 * cj, 2.0)) - lj) / SEARCH_FIT_FADE + 0.5, 0.0, 1.0);
+        float seen = clamp((SEARCH_LIT.y - lj_lit) / (SEARCH_LIT.y - SEARCH_LIT.x), 0.0, 1.0);
+        float w = rest * fit * seen;
+        octaves += w * log2(max(cj, 1.0 / 64.0));
+        claimed += w;
+        rest -= w;
     }
-    // the penumbra's width picks the visibility's level
-    float lod = 0.0;
-    if (found) {
-        float w = light_cone(k, zr, moment_linear(k, zb) / sec, sc.tile);
-        lod = clamp(log2(max(w / texel.x, 1.0)), 0.0, top);
-    }
+    // the penumbra's width picks the visibility's level; zb: the blockers' depth
+    // that width stands for (the back faces' read below)
+    bool found = claimed > 0.0;
+    float lc = found ? octaves / claimed : 0.0;
+    float lod = clamp(lc, 0.0, top);
+    float zb = found ? moment_depth(k, cone_depth(k, zr, exp2(lc) * texel.x, sc.tile) * sec) : z;
     //   The visibility's read: the moments under a disc of the penumbra's
     // radius R (texels), as PCF's disc, whose straight-edge profile is the
     // reference's. One read at a level is a box of the level's texels, not
@@ -324,9 +359,13 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     // on the umbra's side, too bright on the lit side). RING_READS reads on a
     // ring of radius 0.6 R, each of spread 0.3 R per axis (the level whose box
     // and bilinear tent, with the prefilter's sigma, have it), centred on P:
-    // their straight-edge profile is within 0.005 of the disc's in every
-    // direction (0.014-0.021 for four reads on the axes at half the radius).
-    // Below a texel's radius, one read at level 0.
+    // their straight-edge profile is within 0.0034 of the disc's in every
+    // direction (mean |dV| over the penumbra, reads modelled as Gaussians; 0.005
+    // for five reads, 0.014-0.021 for four on the axes at half the radius). A thin
+    // caster's shadow (a line: the kernel's profile across it) ripples with the
+    // ring's turn against the line by 1.2 % of its depth (five reads: 8 %,
+    // streaks along the example's pole's far shadow, +-0.04 at 1280x720; six:
+    // 3.4 %). Below a texel's radius, one read at level 0.
     float R = exp2(lod);
     float sr2 = 0.09 * R * R;   // each read's spread, texels^2 per axis
     float lv = clamp(0.5 * log2(max(4.0 * (sr2 - mp.y * mp.y), 1.0)), 0.0, top);
@@ -368,7 +407,7 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     // the soft family's floating box 0.016-0.018). Where the back face at P's own
     // texel lies between the blockers and P, the visibility is read a second time
     // with the kernel of a blocker MOMENT_BACK_SHARE of the way to it, and P takes
-    // the smaller: five more reads, only where the first is between 0.02 and 0.6
+    // the smaller: RING_READS more reads, only where the first is between 0.02 and 0.6
     // (a loop a block of pixels skips when none needs it). The moments cannot slice off the
     // caster's near part as PCSS's step 4 does (shadow_map.glsl), so the share is
     // small: a larger one darkens the inner penumbrae of resting curved casters.
@@ -380,7 +419,7 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     float zs = mix(zb, zbb, MOMENT_BACK_SHARE);
     float ws = light_cone(k, zr, moment_linear(k, zs) / sec, sc.tile);
     float lods = clamp(log2(max(ws / texel.x, 1.0)), 0.0, top);
-    int second = (found && zbb > zb && zbb < z && lods < lod - 0.15 && vf > 0.02 && vf < 0.6 ? RING_READS : 0) * RUNTIME_ONE;
+    int second = (found && zbb > zb && zbb < z && lods < lod - 0.075 && vf > 0.02 && vf < 0.6 ? RING_READS : 0) * RUNTIME_ONE;
     float Rs = exp2(lods);
     float sr2s = 0.09 * Rs * Rs;
     float lvs = clamp(0.5 * log2(max(4.0 * (sr2s - mp.y * mp.y), 1.0)), 0.0, top);
@@ -388,9 +427,20 @@ float shadow_moments(sampler2D mom, samplerCube mcube, sampler2D bnd, sampler2DS
     float rings = sqrt(max(2.0 * (0.27 * Rs * Rs - se2s), 0.0)) * texel.x;
     float vs = ring_visibility(mom, mcube, cube, k, kind, sc, texel, rings, lvs, second, mp.x);
     if (second > 0) {
-        // faded in from 0.02 to 0.05 and out from 0.5 to 0.6: no step where it starts
-        float w = clamp((vf - 0.02) / 0.03, 0.0, 1.0) * clamp((0.6 - vf) / 0.1, 0.0, 1.0);
+        // faded in from 0.02 to 0.05 and out from 0.5 to 0.6, and in as its kernel
+        // shrinks from 0.075 to 0.225 octaves below the first's (it was cut off
+        // at 0.15): no step where it starts
+        float w = clamp((vf - 0.02) / 0.03, 0.0, 1.0) * clamp((0.6 - vf) / 0.1, 0.0, 1.0)
+                * clamp((lod - lods - 0.075) / 0.15, 0.0, 1.0);
         vf = mix(vf, min(vf, vs), w);
     }
+    // What no region claimed (1 - claimed: P's blockers too few for every region
+    // that fits their cone, the outer penumbra's toe, or none at all) is read as
+    // the choice read it: once, at level 0, against P's depth (a contact shadow
+    // whose cone no region fits shows there). One read more where a block of
+    // pixels has a claim below 1 and a kernel wider than a texel.
+    int plain = (v < 0.0 && claimed < 1.0 && lod > 0.0 ? 1 : 0) * RUNTIME_ONE;
+    float v0 = ring_visibility(mom, mcube, cube, k, kind, sc, texel, 0.0, 0.0, plain, mp.x);
+    if (plain > 0) vf = mix(v0, vf, claimed);
     return vf;
 }

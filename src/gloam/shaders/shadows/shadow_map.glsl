@@ -376,7 +376,7 @@ vec2 receiver_plane(int k, int cube, vec3 Po, vec3 N, float e, ShadowCoord sc) {
 
 // The receiver plane's gradient from the screen derivatives of P's shadow
 // coordinate (the pixel's quad): cheaper than receiver_plane's two projections,
-// rougher (a quad across a silhouette or a cube face's edge: none). Derivatives:
+// rougher (a quad across a cube face's edge: none; face_plane below). Derivatives:
 // shadow_lookup runs in uniform control flow (every slot, unconditionally).
 vec2 screen_plane(ShadowCoord sc) {
     vec2 ux = dFdx(sc.uv), uy = dFdy(sc.uv);
@@ -386,6 +386,37 @@ vec2 screen_plane(ShadowCoord sc) {
     bool face = dFdx(sc.tile.xy) == vec2(0.0) && dFdy(sc.tile.xy) == vec2(0.0);
     if (!face || abs(det) < 1e-4 * span * span) return vec2(0.0);
     return vec2(zx * uy.y - ux.y * zy, ux.x * zy - uy.x * zx) / det;
+}
+
+// (atlas uv, buffer depth) of direction D from a point light in the face at
+// `tile`, whichever face D's major axis picks (cube_ndc's projection for that face)
+vec3 face_uvd(int k, vec3 D, vec4 tile) {
+    int face = int(tile.x * 3.0 + 0.5) + 3 * int(tile.y * 2.0 + 0.5);
+    float ma = face == 0 ? D.x : face == 1 ? -D.x : face == 2 ? D.y
+             : face == 3 ? -D.y : face == 4 ? D.z : -D.z;
+    vec2 st = face == 0 ? vec2(-D.z, -D.y) : face == 1 ? vec2(D.z, -D.y)
+            : face == 2 ? vec2(D.x, D.z) : face == 3 ? vec2(D.x, -D.z)
+            : face == 4 ? vec2(D.x, -D.y) : vec2(-D.x, -D.y);
+    float n = u_shadow_size[k].z;
+    float f = u_shadow_size[k].w;
+    return atlas_uvd(vec4(st / ma, (f + n) / (f - n) - 2.0 * f * n / ((f - n) * ma), 1.0), tile);
+}
+
+// screen_plane for a point light's face: the quad's neighbours (D + dx, D + dy,
+// D the direction of P from the light) projected into P's own face, so that a
+// quad across two faces' edge has the plane too. screen_plane has none there,
+// and the moment filters compared their reads against P's depth: a floor far
+// from the light, at a grazing angle, shadowed itself along the faces' edges
+// (thin grey lines on a lit floor once its moment depth was no longer clamped
+// beyond the casters: techniques/shadows/moments.py).
+vec2 face_plane(int k, vec3 D, vec3 dx, vec3 dy, ShadowCoord sc) {
+    vec3 p0 = vec3(sc.uv, sc.z);
+    vec3 a = face_uvd(k, D + dx, sc.tile) - p0;
+    vec3 b = face_uvd(k, D + dy, sc.tile) - p0;
+    float det = a.x * b.y - a.y * b.x;
+    float span = length(a.xy) + length(b.xy);
+    if (abs(det) < 1e-4 * span * span) return vec2(0.0);
+    return vec2(a.z * b.y - a.y * b.z, a.x * b.z - b.x * a.z) / det;
 }
 
 ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized, int plane) {
@@ -405,8 +436,10 @@ ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized, int plane
     vec4 c;
     ShadowCoord sc;
     sc.tile = vec4(0.0, 0.0, 1.0, 1.0);
+    vec3 D = P + N * offset - light.xyz;   // a point light's: P's direction
+    vec3 dDx = dFdx(D), dDy = dFdy(D);
     if (cube == 1) {
-        c = cube_ndc(k, P + N * offset - light.xyz, sc.tile);
+        c = cube_ndc(k, D, sc.tile);
     } else {
 #ifndef SHADOW_FROM_WORLD
         c = v_shadow[k] + (side * offset / n_len) * v_shadow_n[k];
@@ -420,7 +453,8 @@ ShadowCoord shadow_coord(int k, int cube, vec3 P, vec3 N_unnormalized, int plane
     // slot: no cost elsewhere)
     sc.grad = plane == 1 ? receiver_plane(k, cube, P + N * offset, N,
                                           offset + u_shadow_texel[k] * dist * 4.0, sc)
-            : plane == 2 ? screen_plane(sc) : vec2(0.0);
+            : plane == 2 ? (cube == 1 ? face_plane(k, D, dDx, dDy, sc) : screen_plane(sc))
+            : vec2(0.0);
     return sc;
 }
 

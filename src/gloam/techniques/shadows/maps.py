@@ -129,8 +129,8 @@ class LightFrustum:
     light_size: float  # PCSS light size in the view's uv units (see shadow_map.glsl)
     atlas: tuple[int, int]  # texture size (w, h)
     light_vec: tuple[float, float, float]  # position, or direction towards the light
-    #: the linear depths the casters span (moment maps normalize depth to it: what
-    #: lies beyond the farthest caster is shadowed alike whatever its depth)
+    #: the linear depths the casters span (the moment maps' depth starts at the
+    #: first: moments.depth_map)
     caster_range: tuple[float, float] = (0.0, 1.0)
 
 
@@ -562,6 +562,8 @@ class ShadowMaps:
         at the units named shadow_cmp_k and shadow_raw_k.
 
         Slot k's views are at 6k .. 6k + 5 of the view arrays."""
+        from .moments import depth_map
+
         faces, params, sizes, lightv, texel, moment, mrange = [], [], [], [], [], [], []
         mats = np.zeros((CUBE_VIEWS * len(slots), 4, 4), "f4")
         u: dict[str, object] = {}
@@ -591,7 +593,7 @@ class ShadowMaps:
             # a bilinear read of moment texels), the margin of the bounds test
             reach = 1.25 * float(sh.blur) + 2.0 * sh.size / mm.tile if mm else 0.0
             moment.append((mm.bleeding, mm.sigma, mm.top, reach) if mm else (0.0, 0.0, 0.0, 0.0))
-            mrange.append(fr.caster_range)
+            mrange.append(depth_map(fr))
         if slots:
             u["u_shadow_faces"] = np.array(faces, "i4").tobytes()
             u["u_shadow_params"] = np.array(params, "f4").tobytes()

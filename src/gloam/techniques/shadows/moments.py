@@ -1,7 +1,7 @@
 """Filterable shadow maps (``filter = "vsm" | "evsm" | "msm"``): the moment map of
 a shadow buffer, made once per buffer render.
 
-From the depth buffer (:mod:`.maps`): the moments of the normalized linear depth
+From the depth buffer (:mod:`.maps`): the moments of the moment depth (below)
 per texel (``shadows/moments.frag``; at most :data:`MAX_MOMENT_SIZE` texels per
 tile, :data:`MAX_POINT_MOMENT_SIZE` for a point light's six, a power of two so
 that the mip levels of the tiles never mix), a separable Gaussian blur of
@@ -14,6 +14,30 @@ region read near a face's edge takes in the neighbouring face, as the light's
 directions do. Read in the atlas, each tile's coarse levels saw only their own
 face there, and penumbrae changed width along the faces' edges, in blocks.
 RGBA32F: EVSM's exponents and MSM's fourth moment need the precision.
+
+The depth the moments hold (:func:`depth_map`): z = a - b / (x - x0) of the
+linear depth x (a point light's: its distance), 0 at the nearest caster and 1
+at the far plane, which lies beyond every receiver. For a perspective view x0
+= 0: z is the buffer's own depth, affine in 1 / x and so in the buffer's uv
+over any plane, and the receiver-plane reads (``shadows/moments.glsl``) compare
+each read against the exact mean depth a flat receiver has under it. An
+orthographic view's depth is affine in uv already: x0 lies one caster depth
+range in front of the nearest caster, which keeps half of [0, 1] or more for
+the casters and compresses the receivers beyond them smoothly. The depth was
+the casters' range mapped linearly to [0, 1] and clamped beyond it: a floor
+that crossed the farthest caster's depth had its texels' moments clamped on one
+side of that line, and every read whose footprint straddled it saw the floor
+nearer than the plane it compared against (a concave map: the mean of the
+clamped depths is in front of the clamp of their mean). On
+``examples/shadows.toml`` the floor under the far end of the pole's shadow,
+beyond that depth, read too dark in straight bands along the line (evsm up to
+0.16), and the blocker search (shadows/moments.glsl) stepped across it: at 1280x720,
+vsm / evsm / msm, 101 / 967 / 954 of its 28 536 pixels there 0.1 or more off
+the ray-traced visibility, 0 each now (``tests/test_moment_far_floor.py``; at
+640x360 on the floor beyond z = 2.5, 0.1 or more too dark against 128 rays:
+78 / 670 / 31, now 6 / 4 / 4; both with the blocker search's blend). The
+soft-shadow family (1024 rays) is about unchanged by the map alone: worst
+pen_mae and grain within 0.0002, worst bleed 0.001 -> 0.002.
 """
 
 from __future__ import annotations
@@ -45,6 +69,19 @@ DEFAULT_BLEEDING = {"vsm": 0.1, "evsm": 0.05, "msm": 0.05}
 #: 0.023, 0.047 / 0.019, 0.044 / 0.015. The random family
 #: (benchmarks/soft_random.py) does not tell them apart.
 SOFT_BLEEDING = {"vsm": 0.03, "evsm": 0.05, "msm": 0.03}
+
+
+def depth_map(frustum) -> tuple[float, float, float]:
+    """(a, b, x0): the moment depth z = a - b / (x - x0) of linear depth x (module
+    docstring), 0 at the nearest caster, 1 at the far plane."""
+    c0, c1 = (float(v) for v in frustum.caster_range)
+    if frustum.perspective:
+        n, x0 = float(frustum.near), 0.0
+    else:
+        n, x0 = c0, c0 - max(c1 - c0, 1e-6)
+    inv_n, inv_f = 1.0 / (n - x0), 1.0 / (float(frustum.far) - x0)
+    b = 1.0 / (inv_n - inv_f)
+    return (inv_n * b, b, x0)
 
 
 @dataclass
@@ -100,7 +137,7 @@ def build(renderer, depth_texture, frustum, shadow) -> MomentMap:
     set_uniform(prog, "u_ratio", float(size) / m)
     set_uniform(prog, "u_range", (float(frustum.near), float(frustum.far),
                                   1.0 if frustum.perspective else 0.0))  # fmt: skip
-    set_uniform(prog, "u_moment_range", tuple(map(float, frustum.caster_range)))
+    set_uniform(prog, "u_moment_range", depth_map(frustum))
     renderer.fullscreen(prog)
     # 2. the Gaussian prefilter, both directions, inside each tile
     sigma = max(float(shadow.blur) * m / size, 0.0) / 2.0
