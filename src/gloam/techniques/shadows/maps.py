@@ -455,9 +455,10 @@ class ShadowMaps:
     def update(self, frame) -> list[tuple[int, ShadowMap]]:
         """Render the shadow buffers that are out of date; (light index, map) per slot.
 
-        A buffer depends on its light and on the casters: it is kept while the
-        prepared draws' casters are unchanged (the table's caster revision) and
-        the frame leaves out the same objects, whatever the camera does."""
+        A buffer depends on its light, on the casters and on the receivers (it is
+        fitted to both): it is kept while the prepared draws' casters and
+        receivers are unchanged (the table's caster revision) and the frame
+        leaves out the same objects, whatever the camera does."""
         scene = frame.scene
         lights = [
             (i, light)
