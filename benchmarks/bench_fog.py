@@ -1,9 +1,12 @@
 """Fog modes on the reference scene at 1280x720, samples = 1: median ms/frame
 (readback included) as a ratio to the same scene without fog. The volumetric
 row has a spot light with a shadow buffer (cached) and 64 steps at the default
-march resolution (a quarter of the image size per axis).
+march resolution (a quarter of the image size per axis). Then the volumetric
+example (examples/fog/volumetric.toml: shafts past two occluders, its ground's
+far edge against the sky) at its quarter and at full march resolution, and the
+volumetric passes' scaling with steps and resolution.
 
-    cd benchmarks && ../.venv/bin/python bench_fog.py [--frames 20]
+    cd benchmarks && ../.venv/bin/python bench_fog.py [--frames 20] [--example-only]
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from bench_frame import REFERENCE, median_ms
 
 import gloam
 
+EXAMPLE = REFERENCE.parent / "fog" / "volumetric.toml"
 MODES = {
     "linear": {"mode": "linear", "start": 2, "end": 20},
     "exp": {"mode": "exp", "density": 0.1},
@@ -42,7 +46,13 @@ SPOT = {
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=20)
+    ap.add_argument("--example-only", action="store_true", help="the volumetric example only")
     args = ap.parse_args()
+    if args.example_only:
+        with gloam.Renderer() as r:
+            print(f"renderer: {r.info()['renderer']}")
+            volumetric_example(r, args.frames)
+        return
     base = gloam.load_scene(REFERENCE)
     base.lights = [base.lights[0], gloam.scene_from_dict({"lights": [SPOT]}).lights[0]]
     kw = {"width": 1280, "height": 720, "samples": 1}
@@ -60,7 +70,33 @@ def main() -> None:
         print(f"| none | {none:.1f} | 1.00x |")
         for name, ms in rows:
             print(f"| {name} | {ms:.1f} | {ms / none:.2f}x |")
+        volumetric_example(r, args.frames)
         volumetric_scaling(r, base, kw, max(5, args.frames // 4))
+
+
+def volumetric_example(r, frames: int) -> None:
+    """examples/fog/volumetric.toml at 1280x720: median ms/frame at samples 1 and at
+    its own 4, the march at its quarter resolution and at every pixel, and the
+    fog's passes (the volumetric pre-passes, the camera pass, the sky) per frame."""
+    from gloam.profile import Profiler
+
+    scene = gloam.load_scene(EXAMPLE)
+    print("\nexamples/fog/volumetric.toml, 1280x720 (steps 64):")
+    print("| march resolution | samples | ms/frame | fog passes | forward | sky |")
+    print("|---|---|---|---|---|---|")
+    for res in (scene.fog.resolution, 1.0):
+        s = scene.model_copy(deep=True)
+        s.fog.resolution = res
+        for samples in (1, 4):
+            kw = {"width": 1280, "height": 720, "samples": samples}
+            ms = median_ms(r, s, frames, **kw)
+            r.profiler = Profiler()
+            for _ in range(max(5, frames // 2)):
+                r.render(s, **kw)
+            m = r.profiler.medians(skip_first=False)
+            r.profiler = None
+            print(f"| {res} | {samples} | {ms:.1f} | {m.get('fog prepare', 0):.1f} | "
+                  f"{m.get('forward', 0):.1f} | {m.get('sky', 0):.1f} |")  # fmt: skip
 
 
 def volumetric_scaling(r, base, kw, frames: int) -> None:

@@ -5,6 +5,9 @@ against the closed-form single-scattering solution, shafts, and errors."""
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -13,7 +16,7 @@ import gloam
 from gloam.errors import SceneError
 from gloam.techniques import fog as gf
 
-from .conftest import encode, hit_plane_y0, pixel_rays, scene, srgb_to_linear
+from .conftest import REPO, encode, hit_plane_y0, pixel_rays, scene, srgb_to_linear
 
 W, H = 160, 120
 CAM = {"position": [0, 2, 6], "target": [0, 0, -4], "fov": 60}
@@ -329,6 +332,153 @@ def test_volumetric_is_deterministic_and_seeded(renderer):
     assert np.array_equal(a, b)
     s.fog.seed = 7
     assert not np.array_equal(a, renderer.render(s))
+
+
+# --- volumetric at a quarter of the resolution, beside depth edges ----------------------------
+
+VOLUMETRIC_EXAMPLE = REPO / "examples" / "fog" / "volumetric.toml"
+EDGE_W, EDGE_H = 640, 360  # 160 pixels across at a quarter: the smallest quarter-res march
+EDGE_STEPS = 256  # the march's jitter noise falls as 1 / steps: ~1 8-bit step here
+EDGE_BAND = 12  # pixels each side of a ground/sky edge: 3 quarter-resolution texels
+
+
+def horizon_band(renderer, s) -> np.ndarray:
+    """Pixels within EDGE_BAND of the edge between the ground and the sky (from the
+    id AOV, not from the distances the upsample compares), on either."""
+    ids = renderer.render_aovs(s, ["id"], width=EDGE_W, height=EDGE_H)["id"].astype(int)
+    ground = ids == 1 + [o.name for o in s.objects].index("ground")
+    sky = ids == 0
+    edge = np.zeros_like(ground)
+    for a, b in ((ground, sky), (sky, ground)):
+        edge[1:] |= a[1:] & b[:-1]
+        edge[:-1] |= a[:-1] & b[1:]
+        edge[:, 1:] |= a[:, 1:] & b[:, :-1]
+        edge[:, :-1] |= a[:, :-1] & b[:, 1:]
+    near = edge.copy()
+    for _ in range(EDGE_BAND):
+        grown = near.copy()
+        grown[1:] |= near[:-1]
+        grown[:-1] |= near[1:]
+        grown[:, 1:] |= near[:, :-1]
+        grown[:, :-1] |= near[:, 1:]
+        near = grown
+    assert edge.sum() > EDGE_W / 2  # the horizon crosses the image
+    return near & (ground | sky)
+
+
+def generated_horizon(seed: int) -> gloam.Scene:
+    """The volumetric example's ground and fog from another camera height and angle,
+    ground size and density, under a soft spot light (its light changes little
+    over a texel: a cone's hard edge or an occluder's shaft narrower than a texel
+    is a limit of the resolution, which no upsample recovers)."""
+    rng = np.random.default_rng(seed)
+    s = gloam.load_scene(VOLUMETRIC_EXAMPLE)
+    h = rng.uniform(0.6, 3.5)
+    s.camera = s.camera.model_copy(update={
+        "position": (rng.uniform(-2, 2), h, rng.uniform(5, 12)),
+        "target": (rng.uniform(-2, 2), h + rng.uniform(-0.6, 1.0), 0.0)})  # fmt: skip
+    ground = next(o for o in s.objects if o.name == "ground")
+    s.objects = [ground.model_copy(update={"size": float(rng.uniform(12, 50))})]
+    s.fog.density = float(np.exp(rng.uniform(np.log(0.03), np.log(0.3))))
+    spot = s.lights[1].model_copy(update={
+        "position": (rng.uniform(-4, 4), rng.uniform(5, 9), rng.uniform(-6, 2)),
+        "target": (rng.uniform(-2, 2), 0.0, rng.uniform(-4, 2)),
+        "inner": float(rng.uniform(0, 10)), "outer": float(rng.uniform(45, 60))})  # fmt: skip
+    s.lights = [s.lights[0], spot]
+    return s
+
+
+@pytest.mark.parametrize("case", ["example", 0, 1, 2, 3])
+def test_quarter_resolution_fog_matches_the_full_march_beside_the_horizon(renderer, case):
+    """Issue #30: the march at a quarter of the resolution, upsampled, against the
+    march at every pixel (resolution 1), beside the ground's edges against the sky:
+    the example (its shafts and all) and generated horizons. The upsample used to
+    fall back to the nearest texel wherever the ground's distance changed by over
+    10 % between texels (near its far edge, seen at a grazing angle), in 4 x 4
+    blocks, and the blur pulled the sky's last rows towards the rows above (a dark
+    line): 6 8-bit steps off in this band on the example (tolerance 3), 2, 3, 4
+    and 3 on the generated ones (tolerance 2); now 2 and 1, 1, 1, 1.
+
+    Tolerance, from what differs between two renders of the same fog: the march's
+    jitter, measured as the march against itself with another seed, at either
+    resolution (nq, nf: the largest difference in the band; the quarter's and the
+    full march's noise combine as sqrt((nq^2 + nf^2) / 2)), and one 8-bit step
+    (each image rounds by up to half a step)."""
+    s = gloam.load_scene(VOLUMETRIC_EXAMPLE) if case == "example" else generated_horizon(case)
+    s.fog.steps = EDGE_STEPS
+    band = horizon_band(renderer, s)
+
+    def march(resolution: float, seed: int) -> np.ndarray:
+        s.fog.resolution, s.fog.seed = resolution, seed
+        return renderer.render(s, width=EDGE_W, height=EDGE_H, samples=1).astype(float)
+
+    quarter, quarter2 = march(0.25, 0), march(0.25, 1)
+    full, full2 = march(1.0, 0), march(1.0, 1)
+
+    def worst(d):
+        return float(np.abs(d).max(axis=-1)[band].max())
+
+    nq, nf = worst(quarter - quarter2), worst(full - full2)
+    tol = 1.0 + math.sqrt((nq * nq + nf * nf) / 2)
+    # the noise small enough for the blocks' 3 to 6 steps to show (measured: 1 or 2)
+    assert max(nq, nf) <= 3, (nq, nf)
+    err = worst(quarter - full)
+    assert err <= tol, (err, tol, nq, nf)
+
+
+def test_sky_transmittance():
+    assert gf.sky_transmittance("exp2", 0.1) == 0.0
+    assert gf.sky_transmittance("volumetric", 0.05, march=100) == pytest.approx(math.exp(-5))
+    # height fog straight up from the eye: the integral of d exp(-b (y - h0)) over y
+    y = np.linspace(2.0, 200.0, 400001)
+    tau = np.trapezoid(0.3 * np.exp(-0.5 * (y - 1.0)), y)
+    got = gf.sky_transmittance("height", 0.3, 2.0, falloff=0.5, base_height=1.0)
+    assert got == pytest.approx(math.exp(-tau), rel=1e-6)
+
+
+def skybox_scene(**fog) -> gloam.Scene:
+    s = gloam.load_scene(REPO / "examples" / "envmap_cube.toml")
+    s.fog = gloam.Fog(**fog)
+    return s
+
+
+@pytest.mark.parametrize("fog, warns", [
+    ({"mode": "exp2"}, True),
+    ({"mode": "linear"}, True),
+    ({"mode": "volumetric"}, True),  # 0.05 per unit over the far plane's 100: e^-5
+    ({"mode": "volumetric", "max_distance": 20}, False),  # e^-1 of the sky shows
+    ({"mode": "height"}, False),  # thin above the camera: most of the sky shows
+    ({"mode": "exp2", "background": False}, False),
+])  # fmt: skip
+def test_fog_hiding_a_skybox_warns_and_names_the_key(renderer, fog, warns):
+    s = skybox_scene(**fog)
+    with warnings.catch_warnings(record=True) as got:
+        warnings.simplefilter("always")
+        renderer.render(s, width=32, height=18, samples=1)
+    said = [str(w.message) for w in got if issubclass(w.category, gloam.GloamWarning)]
+    said = [m for m in said if "skybox" in m]
+    assert len(said) == int(warns), said
+    if warns:
+        assert "fog.background = false" in said[0] and fog["mode"] in said[0]
+    # without a skybox there is nothing to hide
+    s.environment.background = False
+    with warnings.catch_warnings(record=True) as got:
+        warnings.simplefilter("always")
+        renderer.render(s, width=32, height=18, samples=1)
+    assert not [w for w in got if "skybox" in str(w.message)]
+
+
+def test_fog_hiding_a_skybox_is_one_cli_warning_line(tmp_path):
+    out = tmp_path / "o.png"
+    p = subprocess.run(
+        [sys.executable, "-m", "gloam.cli", "render", str(REPO / "examples" / "envmap_cube.toml"),
+         "--fog", "exp2", "-o", str(out), "--width", "32", "--height", "18", "-q"],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert p.returncode == 0 and out.is_file(), p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert lines == [lines[0]] and lines[0].startswith("gloam: warning: "), p.stderr
+    assert "fog.background = false" in lines[0]
 
 
 # --- errors -------------------------------------------------------------------------------

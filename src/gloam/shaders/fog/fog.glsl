@@ -7,9 +7,11 @@
 //           u_fog_height (falloff b, base height h0); the camera (core/camera.glsl).
 // Plugged by fog/fog_color.glsl (the camera pass) and fog/fog_sky.glsl (the sky).
 // Height fog: density d exp(-b (y - h0)) integrated along the ray from the eye
-// (Filament's closed form). Volumetric: the march (volumetric.frag) left
-// in-scattered light and transmittance per low-resolution pixel in u_vol; this
-// chunk upsamples it with depth awareness and composites c T + L_in.
+// (Filament's closed form). Volumetric: the march (volumetric.frag, then
+// volumetric_blur.frag) left per low-resolution texel its in-scattered light
+// and gradient in u_vol, its march length in u_vol_dist; this chunk upsamples
+// the light with depth awareness, with the transmittance at this pixel's own
+// distance, and composites c T + L_in.
 #extension GL_ARB_texture_gather : enable
 #include "core/camera.glsl"
 uniform vec3 u_fog_color;
@@ -19,8 +21,9 @@ uniform vec2 u_fog_height;
 uniform sampler2D u_fog_table;   // N x 1, f at distances i / (N - 1) * range
 #endif
 #if FOG_MODE == FOG_VOLUMETRIC
-uniform sampler2D u_vol;         // rgb: in-scattered light, a: transmittance
-uniform sampler2D u_vol_dist;    // march length per low-resolution pixel
+#include "fog/volume_filter.glsl"
+uniform sampler2D u_vol;         // rgb: in-scattered light, a: its gradient (packed)
+uniform sampler2D u_vol_dist;    // march length per low-resolution texel
 uniform vec2 u_vol_scale;        // low-resolution size / full size
 #endif
 
@@ -52,26 +55,85 @@ float height_optical_depth(vec3 E, vec3 dir, float D) {
 }
 
 #if FOG_MODE == FOG_VOLUMETRIC
-// Depth-aware upsampling: where the four low-resolution texels around this pixel
-// lie at this fragment's distance (within 10 %), bilinear; otherwise the texel
-// whose distance is closest (nearest-depth upsampling), so fog does not bleed
-// across silhouettes. Two fetches: a gather of distances, one filtered fetch.
-vec4 volume_at(float dist) {
-    vec2 size = vec2(textureSize(u_vol, 0));
-    vec2 p = gl_FragCoord.xy * u_vol_scale - 0.5;
+// The screen-space gradient (per pixel) of fog_surface_coord(dist) at this
+// fragment: the plane of its surface, for volume_at. Called in uniform control
+// flow (derivatives).
+vec2 fog_surface_slope(float dist) {
+    float q = fog_surface_coord(dist);
+    return vec2(dFdx(q), dFdy(q));
+}
+
+// Depth-aware (joint bilateral) upsampling of the march's in-scattered light: the
+// four low-resolution texels around this pixel with bilinear weights. A texel
+// not on this fragment's surface (the plane through it, `slope` from
+// fog_surface_slope; 0 for the sky, at one distance) is left out, so fog does not
+// bleed across silhouettes, and its share is filled with the texels that are,
+// carried to its place along their gradients: a linear gradient of the fog is
+// reproduced up to the silhouette (a plain renormalised mean would hold the last
+// texel's value there, a dark or bright line along it). A surface seen at a
+// grazing angle, whose distance changes by more than any fixed fraction from
+// texel to texel, keeps all four. Where no texel is on the surface (a feature
+// thinner than a texel), the texel closest to the plane, its light scaled to this
+// distance (nearest-depth upsampling). One gather of the lengths and one
+// texelFetch per texel, straight code: llvmpipe runs a branch or a loop that no
+// pixel of a block enters all the same (masked), so a cheaper path inside a
+// surface would only add to it. q: fog_surface_coord(the distance); slope_texel:
+// its slope per low-resolution texel; path: the transmittance's integral over
+// the distance; scale_nearest: whether the nearest texel is scaled to it (not
+// for the sky, where the texels on the surface marched the same length).
+vec3 volume_light(float q, vec2 slope_texel, float path, bool scale_nearest) {
+    float st = u_fog_params.z;   // sigma_t
+    ivec2 hi = textureSize(u_vol, 0) - 1;
+    vec2 p = gl_FragCoord.xy * u_vol_scale - 0.5;   // in texels
     vec2 base = floor(p);
-    vec4 d = textureGather(u_vol_dist, (base + 1.0) / size);  // (0,1) (1,1) (1,0) (0,0)
-    vec4 rel = abs(d - dist) / max(dist, 1e-3);
-    vec2 uv = (p + 0.5) / size;
-    if (max(max(rel.x, rel.y), max(rel.z, rel.w)) > 0.1) {
-        vec2 o = vec2(0.0, 1.0);
-        float best = rel.x;
-        if (rel.y < best) { best = rel.y; o = vec2(1.0, 1.0); }
-        if (rel.z < best) { best = rel.z; o = vec2(1.0, 0.0); }
-        if (rel.w < best) { o = vec2(0.0, 0.0); }
-        uv = (base + o + 0.5) / size;
+    vec2 f = p - base;
+    // the four lengths, in textureGather's order: offsets (0, 1) (1, 1) (1, 0) (0, 0)
+    vec4 D4 = textureGather(u_vol_dist, (base + 1.0) / vec2(hi + 1));
+    // over the texels on the surface (o: a texel's offset from base, w: its
+    // weight, L its light, g its gradient, as its code): sums of w L, w g, w o
+    vec3 sum = vec3(0.0);
+    vec2 sum_g = vec2(0.0), sum_o = vec2(0.0);
+    float wsum = 0.0;
+    vec2 left_at = vec2(0.0);   // the bilinear share left out, times where it lies
+    vec4 nearest = vec4(0.0);   // light and length of the texel closest to the plane
+    float nearest_miss = 3.4e38;
+    for (int k = 0; k < 4; ++k) {
+        vec2 o = vec2(float(k & 1), float(k >> 1));
+        float D = k == 0 ? D4.w : (k == 1 ? D4.z : (k == 2 ? D4.x : D4.y));
+        vec4 v = texelFetch(u_vol, clamp(ivec2(base + o), ivec2(0), hi), 0);
+        float miss = fog_surface_miss(D, q + dot(o - f, slope_texel));
+        vec2 b = mix(1.0 - f, f, o);
+        float w = b.x * b.y * fog_same_surface(miss);
+        sum += w * v.rgb;
+        sum_g += w * fog_gradient_code(v.a);
+        sum_o += w * o;
+        wsum += w;
+        left_at += (b.x * b.y - w) * o;
+        bool closer = miss < nearest_miss;
+        nearest_miss = closer ? miss : nearest_miss;
+        nearest = closer ? vec4(v.rgb, D) : nearest;
     }
-    return texture(u_vol, uv);
+    // the share left out, 1 - wsum, filled with the texels on the surface carried
+    // along their gradient from where they lie (sum_o / wsum) to where it lies
+    // (left_at / (1 - wsum)): their mean times 1 + g . (left_at - (1 - wsum) at)
+    float inv = 1.0 / max(wsum, 1e-6);
+    vec2 g = fog_gradient_of_code(sum_g * inv);   // their mean gradient
+    float carry = max(1.0 + dot(g, left_at - (1.0 - wsum) * inv * sum_o), 0.0);
+    // the nearest texel enters with a small weight: continuous where the last
+    // texel on the surface fades out
+    float scale = scale_nearest ? path / fog_path(st, nearest.w) : 1.0;
+    return (carry * sum + (1e-3 * scale) * nearest.rgb) / (wsum + 1e-3);
+}
+
+// (in-scattered light, transmittance) along this pixel's ray, of length dist
+// to a surface whose slope is `slope` (fog_surface_slope)
+vec4 volume_at(float dist, vec2 slope) {
+    float st = u_fog_params.z;   // sigma_t
+    float x = st * dist;
+    float T = exp(-x);
+    float path = x > 1e-3 ? (1.0 - T) / st : dist * (1.0 - 0.5 * x);
+    vec3 L = volume_light(fog_surface_coord(dist), slope / u_vol_scale, path, true);
+    return vec4(L, T);
 }
 #endif
 
@@ -130,15 +192,21 @@ vec4 fog_inscatter(vec3 E, vec3 dir, float D) {
 }
 #endif
 
-// c: lit colour (linear); P: world position; view_depth: -z_eye
-vec3 apply_fog(vec3 c, vec3 P, float view_depth) {
+// the fog's distance to P: radial from the eye, along the axis (orthographic)
+float fog_radial(vec3 P, float view_depth) {
+    return u_ortho ? view_depth : length(P - u_eye);
+}
+
+// c: lit colour (linear); P: world position; view_depth: -z_eye; slope:
+// fog_surface_slope(fog_radial(P, view_depth)), volumetric only
+vec3 apply_fog(vec3 c, vec3 P, float view_depth, vec2 slope) {
     vec3 E = u_ortho ? P - u_view_dir * view_depth : u_eye;   // where the view ray starts
-    float radial = u_ortho ? view_depth : length(P - E);
+    float radial = fog_radial(P, view_depth);
 #ifdef FOG_INSCATTER
     vec4 v = fog_inscatter(E, (P - E) / max(radial, 1e-20), radial);
     return c * v.a + v.rgb;
 #elif FOG_MODE == FOG_VOLUMETRIC
-    vec4 v = volume_at(radial);
+    vec4 v = volume_at(radial, slope);
     return c * v.a + v.rgb;
 #elif FOG_MODE == FOG_HEIGHT
     float f = exp(-height_optical_depth(E, (P - E) / max(radial, 1e-20), radial));

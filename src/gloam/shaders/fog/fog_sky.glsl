@@ -7,6 +7,7 @@
 #include "fog/fog.glsl"
 #if FOG_MODE == FOG_VOLUMETRIC
 uniform float u_vol_max;
+uniform vec2 u_vol_sky;   // the sky's transmittance exp(-sigma_t u_vol_max) and its path
 #endif
 #ifdef FOG_INSCATTER
 uniform float u_fog_sky_distance;  // the sky seen through this much fog (captures)
@@ -14,8 +15,9 @@ uniform float u_fog_sky_distance;  // the sky seen through this much fog (captur
 
 vec3 fog_sky(vec3 c, vec3 origin, vec3 dir) {
 #if FOG_MODE == FOG_VOLUMETRIC
-    vec4 v = volume_at(u_vol_max);
-    return c * v.a + v.rgb;
+    // every sky texel marched u_vol_max: the same distance, no slope
+    vec3 L = volume_light(fog_surface_coord(u_vol_max), vec2(0.0), u_vol_sky.y, false);
+    return c * u_vol_sky.x + L;
 #elif FOG_MODE == FOG_HEIGHT
     return mix(u_fog_color, c, exp(-height_optical_depth(origin, dir, -1.0)));
 #elif defined(FOG_INSCATTER)

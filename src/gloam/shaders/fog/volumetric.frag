@@ -6,9 +6,17 @@
 // (Hillaire 2015), exact for a homogeneous, unoccluded medium:
 //   L += T * sigma_s * S * (1 - exp(-sigma_t dt)) / sigma_t,   T *= exp(-sigma_t dt)
 //   S = sum_i pi p(theta_i) E_i vis_i + ambient / 4
-// (pi: gloam's lights carry no 1/pi, see gloam.techniques.fog.reference). Output: rgb = L, a = T.
+// (pi: gloam's lights carry no 1/pi, see gloam.techniques.fog.reference).
+// Output: frag_color = (L, D), the in-scattered light and the march length;
+// frag_end = (|E|, path(D)): the luminance of E = sigma_s S at the ray's end (the
+// last step), the rate at which L grows with the length there, and the
+// integral of the transmittance over the ray (fog/volume_filter.glsl), so that
+// the blur and the upsample can carry L to a neighbouring ray's length. The
+// transmittance is exp(-sigma_t D) exactly (a homogeneous medium): fog/fog.glsl
+// recomputes it at each pixel's own distance.
 #define SHADOW_FROM_WORLD
 #include "core/view_ray.glsl"
+#include "fog/volume_filter.glsl"
 #include "lighting/lights.glsl"
 #ifdef USE_SHADOW_MAPS
 #include "shadows/shadow_map.glsl"
@@ -16,7 +24,8 @@
 uniform sampler2D u_vol_dist;
 uniform vec4 u_vol_params;    // sigma_t (density), albedo, anisotropy g, steps
 uniform vec2 u_vol_seed;      // jitter offset from the seed
-out vec4 frag_color;
+layout(location = 0) out vec4 frag_color;
+layout(location = 1) out vec4 frag_end;
 
 const float PI = 3.14159265;
 
@@ -46,9 +55,16 @@ void main() {
     float g = u_vol_params.z;
     float step_t = exp(-sigma_t * dt);
     float through = sigma_t > 0.0 ? (1.0 - step_t) / sigma_t : dt;
-    // interleaved gradient noise, shifted by the seed: one offset per pixel
+    // one step offset per pixel, stratified over each 3 x 3 block and each run of
+    // 3 along a row or a column (an orthogonal Latin square picks 1 of 9 strata:
+    // the blur averages 3 x 3 texels, and only a row or a column of them beside a
+    // silhouette), jittered within its stratum by interleaved gradient noise;
+    // the seed shifts both
     vec2 q = gl_FragCoord.xy + u_vol_seed;
-    float jitter = fract(52.9829189 * fract(dot(q, vec2(0.06711056, 0.00583715))));
+    ivec2 c = ivec2(floor(q)) % 3;
+    float stratum = float(3 * ((c.x + c.y) % 3) + (c.x + 2 * c.y) % 3);
+    float ign = fract(52.9829189 * fract(dot(q, vec2(0.06711056, 0.00583715))));
+    float jitter = (stratum + ign) / 9.0;
 #ifdef USE_SHADOW_MAPS
     // light-clip coordinates are affine along the ray: c(t) = c0 + t cd, per slot
     vec4 c0[SHADOW_SLOTS];
@@ -72,6 +88,7 @@ void main() {
     }
 #endif
     vec3 L = vec3(0.0);
+    vec3 S_end = vec3(0.0);
     float T = 1.0;
     float T_sum = 0.0;
     for (int s = 0; s < steps; ++s) {
@@ -93,9 +110,10 @@ void main() {
         }
 #endif
         L += T * S;
+        S_end = S;
         T_sum += T;
         T *= step_t;
     }
-    L = sigma_s * through * (L + T_sum * S0);
-    frag_color = vec4(L, T);
+    frag_color = vec4(sigma_s * through * (L + T_sum * S0), D);
+    frag_end = vec4(fog_luminance(sigma_s * (S_end + S0)), fog_path(sigma_t, D), 0.0, 0.0);
 }

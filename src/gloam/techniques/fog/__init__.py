@@ -11,6 +11,7 @@ from .reference import (
     height_optical_depth,
     henyey_greenstein,
     homogeneous_inscatter,
+    sky_transmittance,
     table_lookup,
     table_range,
 )
@@ -24,6 +25,7 @@ __all__ = [
     "height_optical_depth",
     "henyey_greenstein",
     "homogeneous_inscatter",
+    "sky_transmittance",
     "table_lookup",
     "table_range",
 ]

@@ -5,11 +5,15 @@ volumetric passes.
 Volumetric fog, per frame: (1) the distance along each camera ray to the
 surface, at ``resolution`` x the image size (``core/distance.frag`` over the
 prepared draws); (2) the march, ``steps`` jittered steps per ray through each
-light's shadow buffer (``fog/volumetric.frag``, a screen pass); (3) a
-depth-aware 3 x 3 blur of the march; the camera pass composites it with a
-depth-aware upsample (``fog/fog.glsl``)."""
+light's shadow buffer (``fog/volumetric.frag``, a screen pass), which keeps the
+in-scattered light, the ray's length and the in-scattering at its end; (3) a
+depth-aware 3 x 3 blur of the march; the camera pass upsamples it with depth
+awareness, against the plane of each pixel's surface, at the pixel's own
+distance (``fog/fog.glsl``, ``fog/volume_filter.glsl``)."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -18,12 +22,15 @@ from ...constants import FogMode
 from ...core.feature import Contribution, Feature
 from ...core.frame import set_uniform
 from ...core.state import PassState
+from ...errors import warn
 from ...shaderlib import Plug
-from .reference import MODES, fog_table
+from .reference import MODES, fog_table, sky_transmittance
 
 #: modes whose sky is exactly the fog colour (f = 0 at infinite distance)
 FLAT_SKY = ("linear", "exp", "exp2")
 HOOK_ORDER = 90  # the last colour hook: fog is seen over everything else
+#: the share of the sky below which fog "hides" a skybox (a warning names the key)
+SKY_HIDDEN = 0.01
 
 
 class FogFeature(Feature):
@@ -34,6 +41,7 @@ class FogFeature(Feature):
         super().__init__(renderer)
         self._table: tuple[tuple, object, float] | None = None
         self._targets: dict[tuple[int, int, int], list] = {}
+        self._sky_checked: tuple | None = None
 
     def release(self) -> None:
         if self._table is not None:
@@ -56,6 +64,8 @@ class FogFeature(Feature):
         if fog.mode == "volumetric" and frame.depth > 0:
             self._capture_fog(frame)  # no march inside an environment capture
             return
+        if frame.depth == 0:
+            self._check_skybox(frame)
         defines: dict[str, object] = {"USE_FOG": True, "FOG_MODE": MODES[fog.mode]}
         if fog.distance == "planar":
             defines["FOG_PLANAR"] = True
@@ -83,6 +93,8 @@ class FogFeature(Feature):
             frame.clear_color = color  # the sky is the fog colour: no sky pass needed
             frame.flat_sky = True
         if fog.mode == "volumetric":
+            if frame.camera.type == "orthographic":
+                defines["FOG_ORTHO"] = True  # fog/volume_filter.glsl's plane coordinate
             u, t = self._volumetric(frame)
             uniforms.update(u)
             textures.update(t)
@@ -111,6 +123,31 @@ class FogFeature(Feature):
         for name, (tex, unit_name) in textures.items():
             set_uniform(program, name, frame.units.bind(tex, unit_name))
 
+    def _check_skybox(self, frame) -> None:
+        """Warn (once per message) where fog hides an environment map drawn as the
+        skybox: ``fog.background`` defaults to true, and linear, exp and exp2 fog
+        turn the whole sky into the fog colour (height and volumetric fog where
+        less than SKY_HIDDEN of it shows through anywhere)."""
+        scene, fog, cam = frame.scene, frame.scene.fog, frame.camera
+        env = scene.environment
+        march = float(fog.max_distance or cam.far)
+        key = (scene.source, env is not None and env.background, fog.background, fog.mode,
+               float(fog.density), float(fog.height_falloff), float(fog.base_height),
+               float(cam.position[1]), march)  # fmt: skip
+        if key == self._sky_checked:
+            return
+        self._sky_checked = key
+        if env is None or not env.background or not fog.background:
+            return
+        shown = sky_transmittance(fog.mode, key[4], key[7], key[5], key[6], march)
+        if shown >= SKY_HIDDEN:
+            return
+        what = ("turns the skybox (environment.background = true) into the fog colour"
+                if shown == 0.0 else f"lets at most {100 * shown:.2g} % of the skybox "
+                "(environment.background = true) through")  # fmt: skip
+        warn(f"{scene.source}: fog.mode = {fog.mode!r} {what}; set fog.background = false "
+             "to draw the skybox unfogged")  # fmt: skip
+
     def _capture_fog(self, frame) -> None:
         """Volumetric fog in an environment capture, priced like a game engine's
         reflection probe: no distance pass, no march, no shadow lookups. The same
@@ -133,14 +170,16 @@ class FogFeature(Feature):
     # --- volumetric ------------------------------------------------------------------
 
     def _volume_target(self, lw: int, lh: int, index: int = 0) -> list:
-        """[fbo, RGBA16F texture: rgb in-scattered light, a transmittance]; index 0
-        the march, 1 its blurred copy."""
+        """[fbo, RGBA32F textures]: index 0 the march, (the in-scattered light L,
+        the march length D) and (|E|, path(D)); index 1 its blurred copy, (L, its
+        gradient packed) (fog/volume_filter.glsl)."""
         t = self._targets.get((lw, lh, index))
         if t is None:
             ctx = self.renderer.ctx
-            tex = ctx.texture((lw, lh), 4, dtype="f2")
-            tex.repeat_x = tex.repeat_y = False
-            t = self._targets[(lw, lh, index)] = [ctx.framebuffer([tex]), tex]
+            texs = [ctx.texture((lw, lh), 4, dtype="f4") for _ in range(2 - index)]
+            for tex in texs:
+                tex.repeat_x = tex.repeat_y = False
+            t = self._targets[(lw, lh, index)] = [ctx.framebuffer(texs), *texs]
         return t
 
     def _volumetric(self, frame) -> tuple[dict, dict]:
@@ -157,7 +196,7 @@ class FogFeature(Feature):
         prog = frame.program("core/mesh.vert", "core/distance.frag", "distance")
         frame.draw_batches(prog, PassState((0, 0, lw, lh)), per_object_culling=True)
         # 2. the march, through the shadow buffers
-        vfbo, vol = self._volume_target(lw, lh)
+        vfbo, vol, vol_end = self._volume_target(lw, lh)
         vfbo.use()
         march = PassState((0, 0, lw, lh), depth_test=False)
         march.apply(ctx)
@@ -179,12 +218,17 @@ class FogFeature(Feature):
         bfbo, blurred = self._volume_target(lw, lh, 1)
         bfbo.use()
         march.apply(ctx)
-        prog = r.programs.get("core/fullscreen.vert", "fog/volumetric_blur.frag")
+        ortho = {"FOG_ORTHO": True} if frame.camera.type == "orthographic" else {}
+        prog = r.programs.get("core/fullscreen.vert", "fog/volumetric_blur.frag", ortho)
         set_uniform(prog, "u_vol_raw", frame.units.bind(vol, "fog_volume"))
-        set_uniform(prog, "u_vol_dist", frame.units.bind(dist_tex, "fog_dist"))
+        set_uniform(prog, "u_vol_raw_end", frame.units.bind(vol_end, "fog_volume_end"))
         frame.fullscreen(prog)
         r.stats["volumetric_passes"] += 1
-        uniforms = {"u_vol_scale": (lw / w, lh / h), "u_vol_max": far}
+        sigma = float(fog.density)
+        sky_t = math.exp(-sigma * far)
+        sky_path = (1.0 - sky_t) / sigma if sigma * far > 1e-3 else far * (1.0 - 0.5 * sigma * far)
+        uniforms = {"u_vol_scale": (lw / w, lh / h), "u_vol_max": far,
+                    "u_vol_sky": (sky_t, sky_path)}  # fmt: skip
         textures = {"u_vol": (blurred, "fog_volume"), "u_vol_dist": (dist_tex, "fog_dist")}
         return uniforms, textures
 

@@ -126,3 +126,18 @@ def homogeneous_inscatter(distance, density: float, albedo: float, g: float, cos
     path = d if density == 0.0 else (1 - t) / density
     scatter = math.pi * albedo * density * p * path
     return np.asarray(scatter)[..., None] * np.asarray(radiance, dtype=np.float64), t
+
+
+def sky_transmittance(mode: str, density: float, eye_height: float = 0.0,
+                      falloff: float = 0.5, base_height: float = 0.0,
+                      march: float = 100.0) -> float:  # fmt: skip
+    """The largest fraction of the background that shows through the fog, over all
+    view directions (what ``fog/fog_sky.glsl`` leaves of the sky): 0 for linear, exp
+    and exp2 (f = 0 at infinite distance); height fog looking straight up from the
+    eye (the thinnest way out); volumetric over the sky's march length ``march``
+    (``max_distance``, else the camera's far plane), ``exp(-density march)``."""
+    if mode in ("linear", "exp", "exp2"):
+        return 0.0
+    if mode == "height":
+        return math.exp(-density * math.exp(-falloff * (eye_height - base_height)) / falloff)
+    return math.exp(-density * march)
