@@ -4,6 +4,7 @@ structure, shared constants, and prepared (instanced) draws."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 import gloam
 
@@ -262,7 +263,8 @@ def test_every_feature_in_one_frame_fits_the_texture_units(renderer):
     s["fog"] = {"mode": "volumetric", "density": 0.05, "steps": 8}
     s["render"].update(width=64, height=48, samples=1, aa="fxaa")
     scene_ = gloam.scene_from_dict(s, source="<every feature>", base_dir=ex)
-    assert renderer.render(scene_).shape == (48, 64, 3)
+    with pytest.warns(gloam.GloamWarning, match="skybox"):  # fogged out: said so
+        assert renderer.render(scene_).shape == (48, 64, 3)
     names = renderer.units.names()
     assert {f"shadow_braw_{k}" for k in range(4)} <= set(names)
     assert set(PASS_UNITS) <= set(names)

@@ -4,8 +4,12 @@ skybox with static and dynamic reflections, normal and diffuse maps)."""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
+
+import gloam
 
 from .conftest import ASSETS, scene
 
@@ -73,7 +77,13 @@ def test_all_techniques_in_one_frame(renderer, assets, fog):
         ],
         fog={"mode": fog, "density": 0.05},
     )
-    img = renderer.render(s)
+    # the skybox through the fog: exp2 turns it into the fog colour, volumetric fog
+    # this dense lets under 1 % through (height fog thins with height): warned about
+    hides = fog in ("exp2", "volumetric")
+    with pytest.warns(gloam.GloamWarning, match="skybox") if hides else warnings.catch_warnings():
+        if not hides:
+            warnings.simplefilter("error", gloam.GloamWarning)
+        img = renderer.render(s)
     assert renderer.ctx.error == "GL_NO_ERROR"
     assert img.std() > 10 and not (img == img[0, 0]).all()
     vis = renderer.render_aovs(s, ["visibility", "normal"])
