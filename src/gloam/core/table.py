@@ -315,18 +315,20 @@ class DrawTable:
     def _sync(self, scene) -> None:
         objs = scene.objects
         structure = (len(objs), str(scene.base_dir), scene.source)
-        quick = (object_generation(), id(objs), structure)
-        same = structure == self._structure and len(objs) == len(self._objects) and all(
-            a is b for a, b in zip(objs, self._objects, strict=False)
-        )
-        if same and not self._untracked and quick == self._quick:
+        quick = (object_generation(), structure)
+        replaced: list[int] | None = None  # indices now holding another object
+        if structure == self._structure and len(objs) == len(self._objects):
+            replaced = [k for k, (a, b) in enumerate(zip(objs, self._objects, strict=True))
+                        if a is not b]  # fmt: skip
+        if replaced == [] and not self._untracked and quick == self._quick:
             return
         fp = None
-        if same and self._quick is not None:
+        if replaced is not None and self._quick is not None:
             ids = changed_since(self._quick[0])
-            if ids is not None:  # only the objects holding a changed model
+            if ids is not None:  # only the objects holding a changed model, or new ones
                 touched = {k for m in ids for k in self._holders.get(m, ())}
                 touched.update(self._untracked)
+                touched.update(replaced)
                 fp = list(self._fingerprint)
                 for k in sorted(touched):
                     o = objs[k]
