@@ -318,8 +318,10 @@ class DrawTable:
         quick = (object_generation(), structure)
         replaced: list[int] | None = None  # indices now holding another object
         if structure == self._structure and len(objs) == len(self._objects):
-            replaced = [k for k, (a, b) in enumerate(zip(objs, self._objects, strict=True))
-                        if a is not b]  # fmt: skip
+            pairs = zip(objs, self._objects, strict=True)
+            replaced = [] if all(a is b for a, b in pairs) else [
+                k for k, (a, b) in enumerate(zip(objs, self._objects, strict=True)) if a is not b
+            ]  # fmt: skip
         if replaced == [] and not self._untracked and quick == self._quick:
             return
         fp = None
