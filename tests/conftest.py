@@ -41,14 +41,10 @@ def assets() -> Path:
 def scene_examples() -> list[Path]:
     """Every scene file in examples/ (job files, which have jobs or a sweep,
     are left out: tests/test_batch.py runs them)."""
-    from gloam.scene_file import tomllib
+    from gloam.batch.jobs import is_job_file
+    from gloam.scene_file import read_toml
 
-    out = []
-    for p in sorted((REPO / "examples").rglob("*.toml")):
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-        if "jobs" not in data and "sweep" not in data:
-            out.append(p)
-    return out
+    return [p for p in sorted((REPO / "examples").rglob("*.toml")) if not is_job_file(read_toml(p))]
 
 
 def scene(**data) -> gloam.Scene:

@@ -22,6 +22,7 @@ import threading
 import weakref
 from collections import Counter, OrderedDict
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from pydantic import ValidationError
@@ -228,7 +229,7 @@ class Renderer:
         self._closed = False
         self._warned_for: tuple | None = None
         self._checked_for: tuple | None = None
-        self._boxes: tuple | None = None
+        self._boxes: _Boxes | None = None
         self.features = []
         self.table = DrawTable(self)
         for cls in [*default_feature_classes(), *features]:
@@ -629,13 +630,13 @@ class Renderer:
     def _warn_about(self, scene: Scene, camera: Camera) -> None:
         """Likely mistakes that still render: warned once each (GloamWarning).
         Looked at again only when the draws or the camera changed."""
-        key = (id(self.table), self.table.revision, tuple(camera.position), scene.source,
-               self.table.rebuilds)  # fmt: skip
+        # what is drawn (a rebuild, another scene) and where (records, the eye)
+        what = (id(self.table), scene.source, self.table.rebuilds)
+        key = (what, self.table.revision, tuple(camera.position))
         last = self._warned_for
         if key == last:
             return
-        # what is drawn changed (a rebuild, another scene), not only where
-        structural = last is None or (last[0], last[3], last[4]) != (key[0], key[3], key[4])
+        structural = last is None or last[0] != what
         self._warned_for = key
         objs = scene.objects
         if structural:
@@ -672,25 +673,25 @@ class Renderer:
         a frame where objects moved recomputes their rows only."""
         table, cache = self.table, self._boxes
         rev, dirty = table.last_change
-        if cache is not None and cache[0] == table.revision:
-            return cache[1], cache[2], cache[3]
-        if cache is not None and dirty is not None and cache[0] == rev - 1 == table.revision - 1:
-            entries, wlo, whi, rows = cache[1], cache[2], cache[3], cache[4]
+        if cache is not None and cache.revision == table.revision:
+            return cache.entries, cache.lo, cache.hi
+        one_step = rev == table.revision and cache is not None and cache.revision == rev - 1
+        if one_step and dirty is not None:  # only the last revision's objects moved
             changed = list(table.entries(dirty))
-            at = [k for i in sorted(dirty) for k in rows.get(i, ())]
+            at = [k for i in sorted(dirty) for k in cache.rows.get(i, ())]
             if len(at) == len(changed):
                 lo, hi = _boxes_of(changed)
                 for k, e, a, b in zip(at, changed, lo, hi, strict=True):
-                    entries[k], wlo[k], whi[k] = e, a, b
-                self._boxes = (table.revision, entries, wlo, whi, rows)
-                return entries, wlo, whi
+                    cache.entries[k], cache.lo[k], cache.hi[k] = e, a, b
+                self._boxes = cache._replace(revision=table.revision)
+                return cache.entries, cache.lo, cache.hi
         entries = list(table.entries())
-        wlo, whi = _boxes_of(entries)
+        lo, hi = _boxes_of(entries)
         rows: dict[int, list[int]] = {}
         for k, (i, _g, _m) in enumerate(entries):
             rows.setdefault(i, []).append(k)
-        self._boxes = (table.revision, entries, wlo, whi, rows)
-        return entries, wlo, whi
+        self._boxes = _Boxes(table.revision, entries, lo, hi, rows)
+        return entries, lo, hi
 
     # --- frames -----------------------------------------------------------------------
 
@@ -869,6 +870,16 @@ class Renderer:
             vis = np.frombuffer(tex.read(), "f4").reshape(h, w)[::-1]
             out[f"visibility{index}"] = np.where(covered, vis, 1.0).astype("f4")
         return out
+
+
+class _Boxes(NamedTuple):
+    """The drawn parts' world boxes at a table revision (Renderer._world_boxes)."""
+
+    revision: int
+    entries: list  # (object index, GpuMesh, world matrix)
+    lo: np.ndarray  # (n, 3)
+    hi: np.ndarray
+    rows: dict  # object index -> its entries' rows
 
 
 #: the eight corners of a unit box, (8, 3)

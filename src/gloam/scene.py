@@ -8,11 +8,11 @@ as a person types them; the renderer converts them to linear light.
 from __future__ import annotations
 
 import collections
+import functools
 import itertools
 import math
 import re
 import types
-from collections import Counter
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal, Union, get_args, get_origin
@@ -117,9 +117,6 @@ def _changes_since(generation: int) -> list[tuple[int, str | None]] | None:
     return list(itertools.islice(_change_log, len(_change_log) - n, None))
 
 
-#: per model class: the fields whose values can change without an assignment to
-#: the field (nested models, mutable containers, arbitrary objects such as a trimesh)
-_DEEP_FIELDS: dict[type, tuple[str, ...]] = {}
 _IMMUTABLE = (str, int, float, bool, type(None), Path)
 
 
@@ -142,19 +139,12 @@ def _may_change_in_place(annotation) -> bool:
     return True  # models, lists, dicts, Any: walked
 
 
+@functools.cache
 def _deep_fields(cls: type) -> tuple[str, ...]:
-    try:
-        return _DEEP_FIELDS[cls]
-    except KeyError:
-        names = _DEEP_FIELDS[cls] = tuple(
-            n for n, f in cls.model_fields.items() if _may_change_in_place(f.annotation)
-        )
-        return names
-
-
-#: per model class: the in-place-changeable fields whose changes may not bump
-#: object_generation() (all but those holding only generation-tracked models)
-_UNTRACKED_FIELDS: dict[type, tuple[str, ...]] = {}
+    """A model class's fields whose values can change without an assignment to
+    the field (nested models, mutable containers, arbitrary objects such as a
+    trimesh)."""
+    return tuple(n for n, f in cls.model_fields.items() if _may_change_in_place(f.annotation))
 
 
 def _statically_tracked(annotation) -> bool:
@@ -172,14 +162,13 @@ def _statically_tracked(annotation) -> bool:
     return not _may_change_in_place(annotation)
 
 
+@functools.cache
 def _untracked_fields(cls: type) -> tuple[str, ...]:
-    try:
-        return _UNTRACKED_FIELDS[cls]
-    except KeyError:
-        names = _UNTRACKED_FIELDS[cls] = tuple(
-            n for n in _deep_fields(cls) if not _statically_tracked(cls.model_fields[n].annotation)
-        )
-        return names
+    """The in-place-changeable fields whose changes may not bump
+    object_generation() (all but those holding only generation-tracked models)."""
+    return tuple(
+        n for n in _deep_fields(cls) if not _statically_tracked(cls.model_fields[n].annotation)
+    )
 
 
 def trimesh_content(m) -> tuple:
@@ -965,7 +954,7 @@ class Scene(Model):
         if len(lit) > MAX_LIGHTS:
             raise ValueError(f"at most {MAX_LIGHTS} non-ambient lights, got {len(lit)}")
         names = [o.name for o in self.objects if o.name is not None]
-        dup = {n for n, k in Counter(names).items() if k > 1}
+        dup = {n for n, k in collections.Counter(names).items() if k > 1}
         if dup:
             raise ValueError(f"object names must be unique; repeated: {', '.join(sorted(dup))}")
         known = set(names)

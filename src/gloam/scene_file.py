@@ -20,8 +20,17 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 
-def scene_from_dict(data: dict, source: str = "<scene>", base_dir: Path | None = None) -> Scene:
-    """Validate a plain dict (as read from TOML) into a Scene; raises SceneError."""
+def scene_from_dict(data: dict, source: str = "<scene>", base_dir: Path | None = None,
+                    overrides: dict | None = None) -> Scene:  # fmt: skip
+    """Validate a plain dict (as read from TOML) into a Scene; raises SceneError.
+
+    ``overrides``: {dotted key: value} set in the data first, the keys of a
+    batch job's overrides (``lights[1].shadow.filter``, ``objects.NAME.position``,
+    ``camera.orbit``; see :mod:`gloam.overrides`)."""
+    if overrides:
+        from .overrides import apply_overrides
+
+        data = apply_overrides(data, overrides, f"{source}: --set", SceneError)
     try:
         scene = Scene.model_validate(data)
     except ValidationError as exc:
@@ -123,17 +132,10 @@ def read_toml(path: str | Path, what: str = "scene file", error=SceneError) -> d
 
 def load_scene(path: str | Path, overrides: dict | None = None) -> Scene:
     """Read and validate a TOML scene file. Raises :class:`SceneError`.
-
-    ``overrides``: {dotted key: value} set in the file's data before it is
-    validated, the keys of a batch job's overrides (``lights[1].shadow.filter``,
-    ``objects.NAME.position``, ``camera.orbit``; see :mod:`gloam.overrides`)."""
+    ``overrides``: as :func:`scene_from_dict`'s, set before validation."""
     path = Path(path)
-    data = read_toml(path)
-    if overrides:
-        from .overrides import apply_overrides
-
-        data = apply_overrides(data, overrides, f"{path}: --set", SceneError)
-    return scene_from_dict(data, source=str(path), base_dir=path.resolve().parent)
+    return scene_from_dict(read_toml(path), source=str(path), base_dir=path.resolve().parent,
+                           overrides=overrides)  # fmt: skip
 
 
 # --- writing ------------------------------------------------------------------------

@@ -359,24 +359,17 @@ class _Window:
 
     def _current_check(self):
         """(the current context's address, the window's), or None."""
-        import ctypes
-        import ctypes.util
+        from .context import current_context_function
 
         glfw = self.glfw
         egl = glfw.get_window_attrib(self.handle, glfw.CONTEXT_CREATION_API) == glfw.EGL_CONTEXT_API
         if egl or glfw.get_platform() == glfw.PLATFORM_WAYLAND:  # Wayland's own is EGL
-            lib = _egl()
-            if lib is None:
-                return None
-            return lib.eglGetCurrentContext, _address(glfw.get_egl_context(self.handle))
-        if glfw.get_platform() != glfw.PLATFORM_X11:
+            current, mine = current_context_function("egl"), glfw.get_egl_context(self.handle)
+        elif glfw.get_platform() == glfw.PLATFORM_X11:
+            current, mine = current_context_function("x11"), glfw.get_glx_context(self.handle)
+        else:
             return None
-        try:
-            glx = ctypes.CDLL(ctypes.util.find_library("GLX") or "libGL.so.1")
-        except OSError:
-            return None
-        glx.glXGetCurrentContext.restype = ctypes.c_void_p
-        return glx.glXGetCurrentContext, _address(glfw.get_glx_context(self.handle))
+        return None if current is None else (current, _address(mine) or 0)
 
     def destroy(self) -> None:
         self.glfw.destroy_window(self.handle)

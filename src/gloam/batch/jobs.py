@@ -32,6 +32,13 @@ from ..validation import clip
 
 #: the keys of a job file
 TOP_KEYS = {"aov", "jobs", "sweep", "max_jobs", "max_output_gb"}
+#: top-level keys that make a TOML file a job file (not a scene file)
+JOB_FILE_KEYS = ("jobs", "sweep")
+
+
+def is_job_file(data: dict) -> bool:
+    """Whether TOML data is a job file's (it has jobs or a sweep) rather than a scene's."""
+    return any(k in data for k in JOB_FILE_KEYS)
 JOB_KEYS = {"name", "scene", "overrides"}
 
 #: a batch's default limits: more jobs, or more estimated output, is refused
@@ -68,7 +75,7 @@ class Job:
         """The validated :class:`gloam.Scene` (raises SceneError)."""
         from ..scene_file import scene_from_dict
 
-        return scene_from_dict(_copy(self.data), source=self.name, base_dir=self.base_dir)
+        return scene_from_dict(copy_data(self.data), source=self.name, base_dir=self.base_dir)
 
     @property
     def key(self) -> str:
@@ -113,10 +120,6 @@ def content_hash(path: Path) -> str:
             h.update(p.read_bytes())
         got = _hashes[key] = h.hexdigest()
     return got
-
-
-def _copy(value):
-    return copy_data(value)
 
 
 # --- override paths (gloam.overrides, with this module's error) -------------------------
@@ -424,11 +427,11 @@ class Plan:
 
         fields = RenderSettings.model_fields
         r = data.get("render") if isinstance(data, dict) else None
-        tmp = {"render": _copy(r) if isinstance(r, dict) else {}}
+        tmp = {"render": copy_data(r) if isinstance(r, dict) else {}}
         for key, value in overrides.items():
             if _is_render_key(str(key)):
                 try:
-                    set_key(tmp, str(key), _copy(value), self.where)
+                    set_key(tmp, str(key), copy_data(value), self.where)
                 except BatchError:
                     pass  # reported when the job is built
         r = tmp["render"] if isinstance(tmp["render"], dict) else {}

@@ -10,9 +10,6 @@ from pathlib import Path
 
 from .common import quiet
 
-#: top-level keys that make a TOML file a job file
-JOB_FILE_KEYS = ("jobs", "sweep")
-
 
 def add_parsers(sub) -> None:
     c = sub.add_parser(
@@ -52,10 +49,10 @@ def run_check(args) -> int:
 
 def detect(path: Path) -> str:
     """ "jobs" for a job file (top-level jobs or sweep), else "scene"."""
+    from ..batch.jobs import is_job_file
     from ..scene_file import read_toml
 
-    data = read_toml(path, "scene or job file")
-    return "jobs" if any(k in data for k in JOB_FILE_KEYS) else "scene"
+    return "jobs" if is_job_file(read_toml(path, "scene or job file")) else "scene"
 
 
 def _plural(n: int, what: str) -> str:

@@ -73,13 +73,8 @@ def demo_scene(overrides: dict | None = None):
 
     data = resources.files("gloam").joinpath("data")
     text = data.joinpath("demo.toml").read_text(encoding="utf-8")
-    values = tomllib.loads(text)
-    if overrides:
-        from ..errors import SceneError
-        from ..overrides import apply_overrides
-
-        values = apply_overrides(values, overrides, "<built-in demo>: --set", SceneError)
-    return scene_from_dict(values, source="<built-in demo>", base_dir=Path(str(data)))
+    return scene_from_dict(tomllib.loads(text), source="<built-in demo>",
+                           base_dir=Path(str(data)), overrides=overrides)  # fmt: skip
 
 
 def render_to(scene, args, aovs, out) -> None:

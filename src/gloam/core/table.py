@@ -292,6 +292,16 @@ class DrawTable:
 
     # --- change tracking --------------------------------------------------------------
 
+    def _note(self, k: int, o) -> None:
+        """Object ``k``'s models in the holders map, and whether it is untracked
+        (holders are only added: a stale one costs a comparison, nothing more)."""
+        for m in tracked_ids(o):
+            self._holders.setdefault(m, set()).add(k)
+        if generation_tracked(o):
+            self._untracked.discard(k)
+        else:
+            self._untracked.add(k)
+
     def _prints(self, objs) -> list:
         """Per object: its revision (its material's and its mesh's content included)."""
         return [o.revision for o in objs]
@@ -318,10 +328,10 @@ class DrawTable:
         quick = (object_generation(), structure)
         replaced: list[int] | None = None  # indices now holding another object
         if structure == self._structure and len(objs) == len(self._objects):
-            pairs = zip(objs, self._objects, strict=True)
-            replaced = [] if all(a is b for a, b in pairs) else [
-                k for k, (a, b) in enumerate(zip(objs, self._objects, strict=True)) if a is not b
-            ]  # fmt: skip
+            replaced = []
+            if not all(a is b for a, b in zip(objs, self._objects, strict=True)):
+                replaced = [k for k, (a, b) in enumerate(zip(objs, self._objects, strict=True))
+                            if a is not b]  # fmt: skip
         if replaced == [] and not self._untracked and quick == self._quick:
             return
         fp = None
@@ -333,21 +343,13 @@ class DrawTable:
                 touched.update(replaced)
                 fp = list(self._fingerprint)
                 for k in sorted(touched):
-                    o = objs[k]
-                    fp[k] = o.revision
-                    for m in tracked_ids(o):  # a material put in its place
-                        self._holders.setdefault(m, set()).add(k)
-                    if generation_tracked(o):
-                        self._untracked.discard(k)
-                    else:
-                        self._untracked.add(k)
+                    fp[k] = objs[k].revision
+                    self._note(k, objs[k])  # a material put in its place, a trimesh
         if fp is None:
             fp = self._prints(objs)
-            self._untracked = {k for k, o in enumerate(objs) if not generation_tracked(o)}
-            self._holders = {}
+            self._untracked, self._holders = set(), {}
             for k, o in enumerate(objs):
-                for m in tracked_ids(o):
-                    self._holders.setdefault(m, set()).add(k)
+                self._note(k, o)
         self._quick = quick
         self._objects = list(objs)
         if structure == self._structure and fp == self._fingerprint:
